@@ -1,0 +1,2 @@
+add_executable(benchmark_spectral_quadrangulation benchmark_spectral_quadrangulation.cpp)
+target_link_libraries(benchmark_spectral_quadrangulation PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)

@@ -1,0 +1,75 @@
+// One JSON line per mesh: sizes, seconds for stage 1 (operators) and for a band of 16
+// eigenpairs near the eigenvalue predicted for P = n/25 patches, peak memory.
+// usage: benchmark_spectral_quadrangulation mesh1 [mesh2 ...]
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+
+#include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/eigen_band.h>
+
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <string>
+
+typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+typedef CGAL::Surface_mesh<K::Point_3> Mesh;
+namespace SQ = CGAL::Spectral_quadrangulation;
+
+static double peak_memory_mb()
+{
+  rusage r;
+  getrusage(RUSAGE_SELF, &r);
+  return r.ru_maxrss / 1024.;
+}
+
+int main(int argc, char** argv)
+{
+  if(argc < 2)
+  {
+    std::cerr << "usage: " << argv[0] << " mesh [mesh ...]\n";
+    return 64;
+  }
+  int status = 0;
+  for(int a = 1; a < argc; ++a)
+  {
+    const std::string file = argv[a];
+    Mesh mesh;
+    if(!CGAL::IO::read_polygon_mesh(file, mesh))
+    {
+      std::cout << "{\"mesh\":\"" << file << "\",\"error\":\"cannot read\"}" << std::endl;
+      status = 1;
+      continue;
+    }
+    try
+    {
+      auto t0 = std::chrono::steady_clock::now();
+      const SQ::Discrete_operators ops = SQ::compute_discrete_operators(mesh);
+      auto t1 = std::chrono::steady_clock::now();
+      const double patches = mesh.number_of_vertices() / 25.;
+      const double sigma = 2. * CGAL_PI * CGAL_PI * patches / ops.total_area;
+      SQ::Default_eigen_solver_traits es;
+      const SQ::Eigen_band band = SQ::eigenpairs_near(ops.K, ops.mass_matrix(), 16, sigma, es);
+      auto t2 = std::chrono::steady_clock::now();
+      std::cout << "{\"mesh\":\"" << file << "\",\"vertices\":" << mesh.number_of_vertices()
+                << ",\"faces\":" << mesh.number_of_faces() << ",\"patches\":" << patches
+                << ",\"shift\":" << sigma << ",\"band_min\":" << band.values[0]
+                << ",\"band_max\":" << band.values[band.values.size() - 1]
+                << ",\"lu_fallback\":" << (es.used_lu_fallback() ? "true" : "false")
+                << ",\"widened_fits\":" << ops.number_of_widened_fits
+                << ",\"regularized_fits\":" << ops.number_of_regularized_fits
+                << ",\"seconds_operators\":" << std::chrono::duration<double>(t1 - t0).count()
+                << ",\"seconds_band\":" << std::chrono::duration<double>(t2 - t1).count()
+                << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
+    }
+    catch(const std::exception& e)
+    {
+      std::cout << "{\"mesh\":\"" << file << "\",\"error\":\"" << e.what() << "\"}" << std::endl;
+      status = 2;
+    }
+  }
+  return status;
+}

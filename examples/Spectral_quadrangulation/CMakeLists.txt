@@ -1,0 +1,9 @@
+# Examples: each runs without arguments (CGAL's data set through CGAL::data_file_path).
+if(NOT TARGET CGAL::Spectral_quadrangulation)
+  cmake_minimum_required(VERSION 3.16...3.25)
+  project(Spectral_quadrangulation_examples LANGUAGES CXX)
+  find_package(Spectral_quadrangulation REQUIRED)
+endif()
+
+add_executable(mesh_spectrum mesh_spectrum.cpp)
+target_link_libraries(mesh_spectrum PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)

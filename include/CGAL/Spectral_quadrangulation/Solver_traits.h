@@ -1,0 +1,88 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Sparse SPD solves of the package (the constrained eigenproblem's A, the Dirichlet systems of
+// the parameterization) go through a model of CGAL's `SparseLinearAlgebraWithFactorTraits_d`,
+// as in Heat_method_3 and PMP's fair(). The default is CHOLMOD's supernodal LLᵀ when the build
+// found SuiteSparse (macro CGAL_SQ_USE_CHOLMOD), else Eigen's SimplicialLDLT.
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_SOLVER_TRAITS_H
+#define CGAL_SPECTRAL_QUADRANGULATION_SOLVER_TRAITS_H
+
+#include <CGAL/Spectral_quadrangulation/exceptions.h>
+
+#include <CGAL/Eigen_solver_traits.h>
+#include <CGAL/Eigen_sparse_matrix.h>
+#include <CGAL/Eigen_vector.h>
+#include <Eigen/Sparse>
+#ifdef CGAL_SQ_USE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
+
+#include <memory>
+#include <string>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+
+/// Always available: Eigen's simplicial LDLᵀ behind CGAL's solver interface.
+typedef CGAL::Eigen_solver_traits<Eigen::SimplicialLDLT<CGAL::Eigen_sparse_matrix<double>::EigenType>>
+  Eigen_sparse_linear_solver;
+
+#ifdef CGAL_SQ_USE_CHOLMOD
+/// CHOLMOD's supernodal LLᵀ behind CGAL's solver interface (SPD matrices only).
+typedef CGAL::Eigen_solver_traits<Eigen::CholmodSupernodalLLT<CGAL::Eigen_sparse_matrix<double>::EigenType>>
+  Cholmod_sparse_linear_solver;
+typedef Cholmod_sparse_linear_solver Default_sparse_linear_solver;
+#else
+typedef Eigen_sparse_linear_solver Default_sparse_linear_solver;
+#endif
+
+namespace internal {
+
+/// Factor once, solve many times, through any model of `SparseLinearAlgebraWithFactorTraits_d`,
+/// using only the concept's API (so a user's model works as well as CGAL's).
+template <class LinearAlgebraTraits>
+class SPD_solver
+{
+  typedef typename LinearAlgebraTraits::Matrix LA_matrix;
+  typedef typename LinearAlgebraTraits::Vector LA_vector;
+
+public:
+  explicit SPD_solver(const LinearAlgebraTraits& la = LinearAlgebraTraits()) : la_(la) {}
+
+  /// Factors the symmetric positive definite `A`; throws Quadrangulation_failure on failure.
+  void factor(const Eigen::SparseMatrix<double>& A, const std::string& what = "SPD system")
+  {
+    n_ = static_cast<std::size_t>(A.rows());
+    matrix_ = std::make_unique<LA_matrix>(n_);
+    for(Eigen::Index k = 0; k < A.outerSize(); ++k)
+      for(Eigen::SparseMatrix<double>::InnerIterator it(A, k); it; ++it)
+        matrix_->set_coef(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(it.col()), it.value(), true);
+    typename LinearAlgebraTraits::NT d;
+    if(!la_.factor(*matrix_, d))
+      throw Quadrangulation_failure("Spectral_quadrangulation: factorization of the " + what + " failed");
+  }
+
+  /// Solves A x = b with the last factorization.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b)
+  {
+    LA_vector B(n_), X(n_);
+    for(std::size_t i = 0; i < n_; ++i) B[i] = b[static_cast<Eigen::Index>(i)];
+    if(!la_.linear_solver(B, X))
+      throw Quadrangulation_failure("Spectral_quadrangulation: sparse solve failed");
+    Eigen::VectorXd x(static_cast<Eigen::Index>(n_));
+    for(std::size_t i = 0; i < n_; ++i) x[static_cast<Eigen::Index>(i)] = X[i];
+    return x;
+  }
+
+private:
+  LinearAlgebraTraits la_;
+  std::unique_ptr<LA_matrix> matrix_;   // must outlive the factorization (CGAL's traits keep a pointer)
+  std::size_t n_ = 0;
+};
+
+} // namespace internal
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif

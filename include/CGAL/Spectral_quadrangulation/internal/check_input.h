@@ -1,0 +1,108 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Input checks shared by every stage that reads a triangle mesh: they throw Invalid_input with
+// a message naming the problem and one offending element, and never modify the mesh.
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_INTERNAL_CHECK_INPUT_H
+#define CGAL_SPECTRAL_QUADRANGULATION_INTERNAL_CHECK_INPUT_H
+
+#include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/internal/Vertex_umbrellas.h>
+
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/boost/graph/iterator.h>
+#include <CGAL/number_utils.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+namespace internal {
+
+/// Faces whose area is below this fraction of their longest edge squared are degenerate
+/// (the sine of their smallest angle is about 2·this). Needles and slivers above it are accepted.
+constexpr double degenerate_face_ratio = 1e-12;
+
+[[noreturn]] inline void throw_invalid_input(const std::string& what)
+{
+  throw Invalid_input("Spectral_quadrangulation: " + what);
+}
+
+/// Checks that `tm` is a non-empty, manifold, pure triangle mesh with finite coordinates, no
+/// isolated vertex and no face of zero area, measured by `geometry` (the points or a user metric).
+template <class TriangleMesh, class VertexPointMap, class VertexIndexMap, class FaceIndexMap,
+          class Geometry>
+void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, const VertexIndexMap& vim,
+                         const FaceIndexMap& fim, const Geometry& geometry)
+{
+  typedef boost::graph_traits<TriangleMesh> GT;
+  if(num_vertices(tm) == 0 || num_faces(tm) == 0)
+    throw_invalid_input("the mesh is empty (" + std::to_string(num_vertices(tm)) + " vertices, " +
+                        std::to_string(num_faces(tm)) + " faces)");
+
+  for(auto v : vertices(tm))
+  {
+    const auto& p = get(vpm, v);
+    const double x = CGAL::to_double(p.x()), y = CGAL::to_double(p.y()), z = CGAL::to_double(p.z());
+    if(!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+    {
+      std::ostringstream os;
+      os << "vertex " << get(vim, v) << " has a non-finite coordinate (" << x << " " << y << " " << z << ")";
+      throw_invalid_input(os.str());
+    }
+    if(halfedge(v, tm) == GT::null_halfedge())
+      throw_invalid_input("vertex " + std::to_string(get(vim, v)) + " is isolated (no incident face)");
+  }
+
+  for(auto f : faces(tm))
+  {
+    std::size_t degree = 0;
+    for(auto h : CGAL::halfedges_around_face(halfedge(f, tm), tm)) { (void)h; ++degree; }
+    if(degree != 3)
+      throw_invalid_input("face " + std::to_string(get(fim, f)) + " has " + std::to_string(degree) +
+                          " vertices; only triangle meshes are accepted");
+  }
+
+  for(auto f : faces(tm))
+  {
+    const auto h = halfedge(f, tm);
+    const double a = geometry.length(h), b = geometry.length(next(h, tm)), c = geometry.length(prev(h, tm));
+    if(!(std::isfinite(a) && std::isfinite(b) && std::isfinite(c)) || !(a > 0 && b > 0 && c > 0))
+      throw_invalid_input("face " + std::to_string(get(fim, f)) +
+                          " has an edge of zero, negative or non-finite length");
+    const double lmax = (std::max)(a, (std::max)(b, c));
+    double twice_area, dot;
+    geometry.corner(h, twice_area, dot);
+    if(!(0.5 * twice_area > degenerate_face_ratio * lmax * lmax))
+      throw_invalid_input("face " + std::to_string(get(fim, f)) + " (vertices " +
+                          std::to_string(get(vim, source(h, tm))) + ", " +
+                          std::to_string(get(vim, target(h, tm))) + ", " +
+                          std::to_string(get(vim, target(next(h, tm), tm))) + ") has zero area");
+  }
+
+  // A manifold vertex has one umbrella: its CCW walk reaches every halfedge that ends at it,
+  // and it meets the border at most once.
+  std::vector<std::size_t> incoming(num_vertices(tm), 0);
+  for(auto h : halfedges(tm)) ++incoming[get(vim, target(h, tm))];
+  for(auto v : vertices(tm))
+  {
+    std::size_t walked = 0, border = 0;
+    for(auto h : CGAL::halfedges_around_target(v, tm))
+    {
+      ++walked;
+      if(is_border(h, tm)) ++border;
+    }
+    if(walked != incoming[get(vim, v)] || border > 1)
+      throw_invalid_input("vertex " + std::to_string(get(vim, v)) +
+                          " is non-manifold (its incident faces form more than one fan)");
+  }
+}
+
+} // namespace internal
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif

@@ -1,0 +1,17 @@
+// The package's own named parameters: CGAL_SQ_NP(tag type, tag value, function name).
+// No include guard on purpose: parameters.h includes this list three times.
+CGAL_SQ_NP(direction_map_t,                         direction_map,                         direction_map)
+CGAL_SQ_NP(direction_weight_map_t,                  direction_weight_map,                  direction_weight_map)
+CGAL_SQ_NP(sizing_map_t,                            sizing_map,                            sizing_map)
+CGAL_SQ_NP(edge_length_map_t,                       edge_length_map,                       edge_length_map)
+CGAL_SQ_NP(eigen_solver_traits_t,                   eigen_solver_traits,                   eigen_solver_traits)
+CGAL_SQ_NP(number_of_faces_t,                       number_of_faces,                       number_of_faces)
+CGAL_SQ_NP(target_edge_length_t,                    target_edge_length,                    target_edge_length)
+CGAL_SQ_NP(number_of_patches_t,                     number_of_patches,                     number_of_patches)
+CGAL_SQ_NP(subdivision_t,                           subdivision,                           subdivision)
+CGAL_SQ_NP(orientation_weight_t,                    orientation_weight,                    orientation_weight)
+CGAL_SQ_NP(alignment_weight_t,                      alignment_weight,                      alignment_weight)
+CGAL_SQ_NP(use_quasi_dual_complex_t,                use_quasi_dual_complex,                use_quasi_dual_complex)
+CGAL_SQ_NP(number_of_candidate_eigenfunctions_t,    number_of_candidate_eigenfunctions,    number_of_candidate_eigenfunctions)
+CGAL_SQ_NP(feature_angle_t,                         feature_angle,                         feature_angle)
+CGAL_SQ_NP(node_vertices_t,                         node_vertices,                         node_vertices)
