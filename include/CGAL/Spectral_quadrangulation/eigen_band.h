@@ -102,6 +102,7 @@ Eigen_band eigenpairs_in_interval(const Eigen::SparseMatrix<double>& A, const Ei
   std::vector<Eigen::VectorXd> vectors;
   double t = a;                      // everything below t is done
   std::size_t count_t = count_lo;
+  std::size_t previous_band_begin = 0;
   double width = (b - a) * static_cast<double>(band_size) / static_cast<double>((std::max<std::size_t>)(total, 1));
   std::size_t k = (std::min)(band_size, n - 1);
   int failures = 0;
@@ -158,11 +159,19 @@ Eigen_band eigenpairs_in_interval(const Eigen::SparseMatrix<double>& A, const Ei
       ++failures;
       continue;
     }
+    // Vectors of different bands are D-orthogonal only up to (Lanczos tolerance / gap): restore
+    // it against the previous band, whose values are the nearest across the cut.
+    const std::size_t previous_band_end = values.size();
     for(Eigen::Index c : slice)
     {
+      Eigen::VectorXd x = band.vectors.col(c);
+      for(std::size_t p = previous_band_begin; p < previous_band_end; ++p)
+        x -= (vectors[p].dot(B * x)) * vectors[p];
+      x /= std::sqrt(x.dot(B * x));
       values.push_back(band.values[c]);
-      vectors.push_back(band.vectors.col(c));
+      vectors.push_back(x);
     }
+    previous_band_begin = previous_band_end;
     t = cut;
     count_t = count_cut;
     width = 2. * radius;
