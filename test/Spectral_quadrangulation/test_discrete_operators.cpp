@@ -7,7 +7,13 @@
 
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/Polyhedron_items_with_id_3.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 #include <CGAL/property_map.h>
+
+#include <cstdlib>
+#include <string>
 
 #include <cmath>
 #include <random>
@@ -361,6 +367,84 @@ BOOST_AUTO_TEST_CASE(bad_parameters)
   auto len = flat_torus_lengths(t, 4, 4, 1.);
   len[*t.edges().begin()] = 0.;
   expect_invalid(t, "zero, negative or non-finite length", SQP::edge_length_map(len));
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+// Real meshes: CGAL's data set always; ../shared/data when CMake found it (own ctest entry).
+BOOST_AUTO_TEST_SUITE(real_meshes)
+
+namespace {
+
+void check_real_mesh(const std::string& file)
+{
+  Mesh m;
+  BOOST_TEST_REQUIRE(CGAL::IO::read_polygon_mesh(file, m), "reading " << file);
+  BOOST_TEST_REQUIRE(CGAL::is_triangle_mesh(m));
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
+  const Eigen::VectorXd one = Eigen::VectorXd::Ones(ops.K.cols());
+  BOOST_TEST((ops.K * one).lpNorm<Eigen::Infinity>() <= 1e-10 * max_abs(ops.K), file);
+  BOOST_TEST(ops.total_area == mesh_area(m), boost::test_tools::tolerance(1e-10));
+  BOOST_TEST(ops.number_of_regularized_fits <= m.number_of_vertices() / 1000, file << ": "
+             << ops.number_of_regularized_fits << " regularised fits");
+  // constants are reproduced and have no derivatives, whatever the stencil
+  BOOST_TEST(((ops.taylor.Q_0 * one).array() - 1.).abs().maxCoeff() <= 1e-8, file);
+  for(const auto* Q : {&ops.taylor.Q_u, &ops.taylor.Q_v, &ops.taylor.Q_uu, &ops.taylor.Q_uv, &ops.taylor.Q_vv})
+    BOOST_TEST((*Q * one).lpNorm<Eigen::Infinity>() <= 1e-6 * max_abs(*Q), file);
+  Eigen::VectorXd x(m.number_of_vertices());
+  for(auto v : m.vertices()) x[v] = m.point(v).x();
+  for(const auto* Q : {&ops.taylor.Q_u, &ops.taylor.Q_v, &ops.taylor.Q_uu, &ops.taylor.Q_uv, &ops.taylor.Q_vv})
+    BOOST_TEST((*Q * x).allFinite(), file);
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(cgal_data)
+{
+  for(const char* name : {"elephant", "fandisk", "cow", "bunny00", "knot1", "mech-holes-shark"})
+    check_real_mesh(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
+}
+
+BOOST_AUTO_TEST_CASE(shared_data)
+{
+  const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
+  BOOST_TEST_REQUIRE(dir != nullptr, "SQ_SHARED_DATA_DIR is not set");
+  for(const char* name : {"rocker-arm", "pegasus", "gargoyle", "torus", "face", "flatmesh", "joint", "beetle", "dome",
+                          "fandisk", "modular_universal_joint", "elephant-50kv"})
+    check_real_mesh(std::string(dir) + "/" + name + ".off");
+}
+
+// The same stage on Polyhedron_3 (with and without ids) as on Surface_mesh: K and D entry for
+// entry, the Taylor operators up to each vertex's frame (compared through rotation invariants).
+BOOST_AUTO_TEST_CASE(polyhedron_matches_surface_mesh)
+{
+  const std::string file = CGAL::data_file_path("meshes/elephant.off");
+  Mesh sm;
+  BOOST_TEST_REQUIRE(CGAL::IO::read_polygon_mesh(file, sm));
+  typedef CGAL::Polyhedron_3<K, CGAL::Polyhedron_items_with_id_3> Poly_id;
+  typedef CGAL::Polyhedron_3<K> Poly;
+  Poly_id pid;
+  Poly p;
+  BOOST_TEST_REQUIRE(CGAL::IO::read_polygon_mesh(file, pid));
+  BOOST_TEST_REQUIRE(CGAL::IO::read_polygon_mesh(file, p));
+  const SQ::Discrete_operators a = SQ::compute_discrete_operators(sm);
+  const SQ::Discrete_operators b = SQ::compute_discrete_operators(pid);
+  const SQ::Discrete_operators c = SQ::compute_discrete_operators(p);
+  BOOST_TEST(max_abs(a.K - b.K) <= 1e-12 * max_abs(a.K));
+  BOOST_TEST(max_abs(a.K - c.K) <= 1e-12 * max_abs(a.K));
+  BOOST_TEST((a.D - b.D).lpNorm<Eigen::Infinity>() <= 1e-15);
+  Eigen::VectorXd f(sm.number_of_vertices());
+  for(auto v : sm.vertices()) f[v] = std::sin(7 * sm.point(v).x()) + sm.point(v).y() * sm.point(v).z();
+  auto invariants = [&](const SQ::Discrete_operators& o) {
+    const Eigen::ArrayXd u = o.taylor.Q_u * f, v = o.taylor.Q_v * f, uu = o.taylor.Q_uu * f, uv = o.taylor.Q_uv * f,
+                         vv = o.taylor.Q_vv * f;
+    Eigen::MatrixXd r(f.size(), 3);
+    r << (u * u + v * v).matrix(), (uu + vv).matrix(), (uu * vv - uv * uv).matrix();
+    return r;
+  };
+  const Eigen::MatrixXd ia = invariants(a), ib = invariants(b), ic = invariants(c);
+  BOOST_TEST((ia - ib).cwiseAbs().maxCoeff() <= 1e-8 * (1. + ia.cwiseAbs().maxCoeff()));
+  BOOST_TEST((ia - ic).cwiseAbs().maxCoeff() <= 1e-8 * (1. + ia.cwiseAbs().maxCoeff()));
 }
 
 BOOST_AUTO_TEST_SUITE_END()
