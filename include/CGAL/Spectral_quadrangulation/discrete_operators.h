@@ -23,6 +23,13 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#endif
+
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -37,7 +44,8 @@ namespace Spectral_quadrangulation {
 /// in the tangent frame of vertex i.
 struct Taylor_operators
 {
-  typedef Eigen::SparseMatrix<double> Matrix;
+  /// Row-major: row i is the stencil of vertex i (built row by row, applied as c = Q f).
+  typedef Eigen::SparseMatrix<double, Eigen::RowMajor> Matrix;
   Matrix Q_0, Q_u, Q_v, Q_uu, Q_uv, Q_vv;
 };
 
@@ -96,7 +104,8 @@ struct Discrete_operators
 
 namespace internal {
 
-/// Reciprocal condition number (Eigen's LDLᵀ estimate) below which a fit is rejected.
+/// Reciprocal (1-norm) condition number of the fit's normal equations below which the stencil
+/// is widened.
 constexpr double fit_rcond_threshold = 1e-8;
 constexpr int max_fit_rings = 3;
 
@@ -106,6 +115,7 @@ struct Stencil
   std::vector<std::size_t> vertex;
   std::vector<double> u, v;
   std::vector<double> rho;     // angle, in the centre's map, of each vertex's own reference edge
+  std::vector<int> count;      // scratch: placed parents of each vertex of the ring being built
   void clear() { vertex.clear(); u.clear(); v.clear(); rho.clear(); }
   std::size_t size() const { return vertex.size(); }
 };
@@ -131,7 +141,7 @@ inline void place_stencil(const Vertex_umbrellas& U, std::size_t i, int rings, S
     S.rho.push_back(phi + CGAL_PI - U.polar_angle[U.slot(j, i)]);
   }
   std::size_t prev_begin = 1;
-  std::vector<int> count;
+  std::vector<int>& count = S.count;
   for(int r = 2; r <= rings; ++r)
   {
     const std::size_t prev_end = S.size();
@@ -168,81 +178,182 @@ inline void place_stencil(const Vertex_umbrellas& U, std::size_t i, int rings, S
   for(std::size_t a = 0; a < S.size(); ++a) mark[S.vertex[a]] = -1;
 }
 
+/// Inverse of a symmetric positive definite 6 × 6 matrix by Cholesky; returns the reciprocal
+/// 1-norm condition number (exact, from the explicit inverse), or 0 if N is not positive definite.
+inline double invert_spd_6(const Eigen::Matrix<double, 6, 6>& N, Eigen::Matrix<double, 6, 6>& N_inv)
+{
+  double L[6][6] = {};
+  for(int j = 0; j < 6; ++j)
+  {
+    double d = N(j, j);
+    for(int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    if(!(d > 0)) return 0.;
+    L[j][j] = std::sqrt(d);
+    for(int i = j + 1; i < 6; ++i)
+    {
+      double x = N(i, j);
+      for(int k = 0; k < j; ++k) x -= L[i][k] * L[j][k];
+      L[i][j] = x / L[j][j];
+    }
+  }
+  double Li[6][6] = {};                      // L⁻¹, lower triangular
+  for(int j = 0; j < 6; ++j)
+  {
+    Li[j][j] = 1. / L[j][j];
+    for(int i = j + 1; i < 6; ++i)
+    {
+      double x = 0.;
+      for(int k = j; k < i; ++k) x -= L[i][k] * Li[k][j];
+      Li[i][j] = x / L[i][i];
+    }
+  }
+  for(int i = 0; i < 6; ++i)                 // N⁻¹ = L⁻ᵀ L⁻¹
+    for(int j = 0; j <= i; ++j)
+    {
+      double x = 0.;
+      for(int k = i; k < 6; ++k) x += Li[k][i] * Li[k][j];
+      N_inv(i, j) = N_inv(j, i) = x;
+    }
+  const double norm = N.cwiseAbs().colwise().sum().maxCoeff();
+  const double norm_inv = N_inv.cwiseAbs().colwise().sum().maxCoeff();
+  return (norm > 0 && std::isfinite(norm_inv)) ? 1. / (norm * norm_inv) : 0.;
+}
+
+/// Rows of the Taylor operators fitted for a block of consecutive vertices.
+struct Fit_block
+{
+  std::vector<std::size_t> row_size;   // stencil size per vertex
+  std::vector<int> column;             // stencil vertices, sorted per row
+  std::vector<double> value;           // 6 coefficients (Q_0 .. Q_vv) per stencil vertex
+  std::vector<unsigned char> rings;
+};
+
+/// Per-thread scratch of the fit.
+struct Fit_scratch
+{
+  Stencil S;
+  std::vector<int> mark;               // stencil slot of each vertex, -1 outside
+  std::vector<double> buffer;          // Bᵀ W, then G = N⁻¹ Bᵀ W
+  std::vector<std::size_t> order;
+  explicit Fit_scratch(std::size_t n = 0) : mark(n, -1) {}
+};
+
+/// Fits the quadratic of vertex i (rings widened until the fit is well posed) and appends its
+/// rows to `out`.
+inline void fit_vertex(const Vertex_umbrellas& U, const Eigen::VectorXd& area, const Eigen::VectorXd& frame_angle,
+                       std::size_t i, Fit_scratch& scratch, Fit_block& out)
+{
+  typedef Eigen::Matrix<double, 6, 1> Vector6;
+  typedef Eigen::Matrix<double, 6, 6> Matrix6;
+  typedef Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic>> Map6;
+  Stencil& S = scratch.S;
+  double h = 0.;
+  for(std::size_t s = U.begin(i); s < U.end(i); ++s) h += U.length[s];
+  h /= static_cast<double>(U.valence(i));
+  const double c = std::cos(frame_angle[i]), sn = std::sin(frame_angle[i]);
+
+  for(int rings = U.is_border(i) ? 2 : 1; rings <= max_fit_rings + 1; ++rings)
+  {
+    const bool regularize = rings > max_fit_rings;
+    if(!regularize) place_stencil(U, i, rings, S, scratch.mark);
+    const std::size_t m = S.size();
+    if(!regularize && m < 7) continue;     // fewer points than a least-squares fit needs
+    if(scratch.buffer.size() < 6 * m) scratch.buffer.resize(6 * m);
+    Map6 G(scratch.buffer.data(), 6, static_cast<Eigen::Index>(m));
+    // normal equations N = Bᵀ W B in coordinates rotated into the frame and scaled by the
+    // local edge length h (conditioning); the fit reproduces quadratics exactly
+    Matrix6 N = Matrix6::Zero();
+    for(std::size_t a = 0; a < m; ++a)
+    {
+      const double u = ( c * S.u[a] + sn * S.v[a]) / h;
+      const double v = (-sn * S.u[a] + c * S.v[a]) / h;
+      const double w = area[S.vertex[a]] / area[i];
+      Vector6 b;
+      b << 1., u, v, 0.5 * u * u, u * v, 0.5 * v * v;
+      N.noalias() += (w * b) * b.transpose();
+      G.col(static_cast<Eigen::Index>(a)) = w * b;
+    }
+    if(regularize)
+      N.diagonal().tail<3>().array() += 1e-6 * N.trace();
+    Matrix6 N_inv;
+    const double rcond = invert_spd_6(N, N_inv);
+    if(!regularize && !(rcond >= fit_rcond_threshold))
+      continue;
+    const double unscale[6] = {1., 1. / h, 1. / h, 1. / (h * h), 1. / (h * h), 1. / (h * h)};
+    std::vector<std::size_t>& order = scratch.order;
+    order.resize(m);
+    for(std::size_t a = 0; a < m; ++a) order[a] = a;
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return S.vertex[x] < S.vertex[y]; });
+    for(std::size_t a : order)
+    {
+      const Vector6 g = N_inv * G.col(static_cast<Eigen::Index>(a));   // column a of N⁻¹ Bᵀ W
+      out.column.push_back(static_cast<int>(S.vertex[a]));
+      for(int k = 0; k < 6; ++k) out.value.push_back(g[k] * unscale[k]);
+    }
+    out.row_size.push_back(m);
+    out.rings.push_back(regularize ? 0 : static_cast<unsigned char>(rings));
+    return;
+  }
+}
+
 /// Taylor operators fitted in the frame whose u axis makes the angle `frame_angle[i]` with the
-/// first edge of vertex i. Records the rings used per vertex (0 = regularised).
+/// first edge of vertex i. Records the rings used per vertex (0 = regularised). Vertices are
+/// fitted independently, in parallel when TBB is linked; the rows are assembled in vertex order,
+/// so the result does not depend on the number of threads.
 inline Taylor_operators fit_taylor_operators(const Vertex_umbrellas& U, const Eigen::VectorXd& area,
                                              const Eigen::VectorXd& frame_angle,
                                              std::vector<unsigned char>& fit_rings)
 {
-  typedef Eigen::Matrix<double, Eigen::Dynamic, 6> Basis;
-  typedef Eigen::Matrix<double, 6, 6> Matrix6;
   const std::size_t n = U.size();
-  std::vector<Eigen::Triplet<double>> trip[6];
-  for(auto& t : trip) t.reserve(8 * n);
-  fit_rings.assign(n, 1);
+  const std::size_t block_size = 2048;
+  const std::size_t number_of_blocks = (n + block_size - 1) / block_size;
+  std::vector<Fit_block> blocks(number_of_blocks);
+  auto fit_block = [&](std::size_t b, Fit_scratch& scratch) {
+    for(std::size_t i = b * block_size; i < (std::min)(n, (b + 1) * block_size); ++i)
+      fit_vertex(U, area, frame_angle, i, scratch, blocks[b]);
+  };
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::enumerable_thread_specific<Fit_scratch> scratch([n] { return Fit_scratch(n); });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, number_of_blocks), [&](const tbb::blocked_range<std::size_t>& r) {
+    for(std::size_t b = r.begin(); b != r.end(); ++b) fit_block(b, scratch.local());
+  });
+#else
+  Fit_scratch scratch(n);
+  for(std::size_t b = 0; b < number_of_blocks; ++b) fit_block(b, scratch);
+#endif
 
-  Stencil S;
-  std::vector<int> mark(n, -1);
-  Basis B;
-  Eigen::Matrix<double, 6, Eigen::Dynamic> BtW, G;
-  for(std::size_t i = 0; i < n; ++i)
-  {
-    double h = 0.;
-    for(std::size_t s = U.begin(i); s < U.end(i); ++s) h += U.length[s];
-    h /= static_cast<double>(U.valence(i));
-    const double c = std::cos(frame_angle[i]), sn = std::sin(frame_angle[i]);
-
-    bool accepted = false;
-    for(int rings = U.is_border(i) ? 2 : 1; rings <= max_fit_rings + 1 && !accepted; ++rings)
-    {
-      const bool regularize = rings > max_fit_rings;
-      if(!regularize || S.size() == 0) place_stencil(U, i, (std::min)(rings, max_fit_rings), S, mark);
-      const Eigen::Index m = static_cast<Eigen::Index>(S.size());
-      B.resize(m, 6);
-      BtW.resize(6, m);
-      for(Eigen::Index a = 0; a < m; ++a)
-      {
-        // rotate into the requested frame and scale by the local edge length (conditioning)
-        const double u = ( c * S.u[a] + sn * S.v[a]) / h;
-        const double v = (-sn * S.u[a] + c * S.v[a]) / h;
-        B.row(a) << 1., u, v, 0.5 * u * u, u * v, 0.5 * v * v;
-        BtW.col(a) = B.row(a).transpose() * (area[S.vertex[a]] / area[i]);
-      }
-      Matrix6 N = BtW * B;
-      if(regularize)
-        N.diagonal().tail<3>().array() += 1e-6 * N.trace();
-      Eigen::LDLT<Matrix6> ldlt(N);
-      if(!regularize && (m < 7 || !(ldlt.rcond() >= fit_rcond_threshold)))
-        continue;
-      if(regularize)
-        G = ldlt.solve(BtW);
-      else
-      {
-        // least squares through QR of √W·B: the error grows with cond(B), not cond(N) = cond(B)²
-        Basis WB(m, 6);
-        Eigen::MatrixXd sqrtW = Eigen::MatrixXd::Zero(m, m);
-        for(Eigen::Index a = 0; a < m; ++a)
-        {
-          const double w = std::sqrt(area[S.vertex[a]] / area[i]);
-          WB.row(a) = w * B.row(a);
-          sqrtW(a, a) = w;
-        }
-        G = WB.householderQr().solve(sqrtW);
-      }
-      const double unscale[6] = {1., 1. / h, 1. / h, 1. / (h * h), 1. / (h * h), 1. / (h * h)};
-      for(int k = 0; k < 6; ++k)
-        for(Eigen::Index a = 0; a < m; ++a)
-          trip[k].emplace_back(static_cast<int>(i), static_cast<int>(S.vertex[a]), G(k, a) * unscale[k]);
-      fit_rings[i] = regularize ? 0 : static_cast<unsigned char>(rings);
-      accepted = true;
-    }
-  }
+  // assemble the compressed row storage of the six operators directly, block after block
+  const Eigen::Index ni = static_cast<Eigen::Index>(n);
+  std::size_t nnz = 0;
+  for(const Fit_block& block : blocks) nnz += block.column.size();
   Taylor_operators T;
   Taylor_operators::Matrix* Q[6] = {&T.Q_0, &T.Q_u, &T.Q_v, &T.Q_uu, &T.Q_uv, &T.Q_vv};
-  for(int k = 0; k < 6; ++k)
+  for(auto* q : Q)
   {
-    Q[k]->resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    Q[k]->setFromTriplets(trip[k].begin(), trip[k].end());
+    q->resize(ni, ni);
+    q->resizeNonZeros(static_cast<Eigen::Index>(nnz));
+    q->outerIndexPtr()[0] = 0;
+  }
+  fit_rings.clear();
+  std::size_t row = 0, entry = 0;
+  for(const Fit_block& block : blocks)
+  {
+    for(std::size_t r = 0; r < block.row_size.size(); ++r, ++row)
+    {
+      for(auto* q : Q) q->outerIndexPtr()[row + 1] = static_cast<int>(entry + block.row_size[r]);
+      entry += block.row_size[r];
+      fit_rings.push_back(block.rings[r]);
+    }
+  }
+  entry = 0;
+  for(const Fit_block& block : blocks)
+  {
+    for(std::size_t e = 0; e < block.column.size(); ++e, ++entry)
+      for(int k = 0; k < 6; ++k)
+      {
+        Q[k]->innerIndexPtr()[entry] = block.column[e];
+        Q[k]->valuePtr()[entry] = block.value[6 * e + k];
+      }
   }
   return T;
 }
@@ -317,32 +428,38 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm, const Vert
   Discrete_operators ops;
   ops.area = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
 
-  // K and the lumped areas, face by face (border edges simply miss the second cot term).
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(12 * num_faces(tm));
-  for(auto f : faces(tm))
+  // K and the lumped areas from the rings (border edges simply miss the second cot term).
+  const Vertex_umbrellas U = make_vertex_umbrellas(tm, vim, geometry);
+  const Eigen::Index ni = static_cast<Eigen::Index>(n);
+  ops.K.resize(ni, ni);
+  ops.K.reserve(static_cast<Eigen::Index>(U.neighbor.size() + n));
+  std::vector<std::size_t> order;
+  for(std::size_t i = 0; i < n; ++i)
   {
-    const auto h = halfedge(f, tm);
-    const typename GT::halfedge_descriptor hs[3] = {h, next(h, tm), prev(h, tm)};
-    double twice_area = 0, dot = 0;
-    for(int k = 0; k < 3; ++k)
+    double diagonal = 0., area = 0.;
+    order.clear();
+    for(std::size_t s = U.begin(i); s < U.end(i); ++s)
     {
-      // halfedge k is opposite the corner at source(prev(hs[k])): ½ cot of that corner
-      geometry.corner(prev(hs[k], tm), twice_area, dot);
-      const double w = 0.5 * dot / twice_area;
-      const double A = 0.5 * twice_area;
-      const int s = static_cast<int>(get(vim, source(hs[k], tm)));
-      const int t = static_cast<int>(get(vim, target(hs[k], tm)));
-      trip.emplace_back(s, t, -w);
-      trip.emplace_back(t, s, -w);
-      trip.emplace_back(s, s, w);
-      trip.emplace_back(t, t, w);
-      ops.area[get(vim, source(hs[k], tm))] += A / 3.;
+      diagonal += U.cot_weight[s];
+      area += U.wedge_area[s] / 3.;
+      order.push_back(s);
     }
+    ops.area[static_cast<Eigen::Index>(i)] = area;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return U.neighbor[a] < U.neighbor[b]; });
+    ops.K.startVec(static_cast<Eigen::Index>(i));   // column i = row i (K is symmetric)
+    bool diagonal_done = false;
+    for(std::size_t s : order)
+    {
+      if(!diagonal_done && U.neighbor[s] > i)
+      {
+        ops.K.insertBack(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) = diagonal;
+        diagonal_done = true;
+      }
+      ops.K.insertBack(static_cast<Eigen::Index>(U.neighbor[s]), static_cast<Eigen::Index>(i)) = -U.cot_weight[s];
+    }
+    if(!diagonal_done) ops.K.insertBack(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) = diagonal;
   }
-  ops.K.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-  ops.K.setFromTriplets(trip.begin(), trip.end());
-  ops.K.makeCompressed();
+  ops.K.finalize();
   ops.total_area = ops.area.sum();
 
   ops.D = ops.area;
@@ -360,7 +477,6 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm, const Vert
   }
 
   // Frames and Taylor operators.
-  const Vertex_umbrellas U = make_vertex_umbrellas(tm, vim, geometry);
   ops.reference_neighbor.resize(n);
   for(std::size_t i = 0; i < n; ++i) ops.reference_neighbor[i] = U.neighbor[U.begin(i)];
   ops.frame_angle = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));

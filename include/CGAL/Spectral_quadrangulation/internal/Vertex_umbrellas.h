@@ -94,6 +94,8 @@ struct Vertex_umbrellas
   std::vector<std::size_t> neighbor;    // vertex index of j_k
   std::vector<double> length;           // |p_i p_{j_k}|
   std::vector<double> wedge_angle;      // corner angle at i between j_k and j_{k+1} (0 for the border gap)
+  std::vector<double> cot_weight;       // ½(cot α + cot β) of edge (i, j_k): the FEM stiffness weight
+  std::vector<double> wedge_area;       // area of face (i, j_k, j_{k+1}) (0 for the border gap)
   std::vector<double> polar_angle;      // scaled polar angle of j_k in the exponential map of i
   std::vector<double> scale;            // 2π/Θ_i inside, 1 on the border (keeps flat borders isometric)
   std::vector<unsigned char> on_border;
@@ -147,21 +149,33 @@ Vertex_umbrellas make_vertex_umbrellas(const TriangleMesh& tm, const VertexIndex
     const auto h0 = first_outgoing_halfedge(v, tm);
     U.on_border[i] = is_border(opposite(h0, tm), tm) ? 1 : 0;
     auto h = h0;
+    double carry = 0.;   // the previous wedge's cot contribution to the current slot
     do
     {
       U.neighbor.push_back(get(vim, target(h, tm)));
       U.length.push_back(geometry.length(h));
+      U.cot_weight.push_back(carry);
+      carry = 0.;
       if(is_border(h, tm))
       {
         U.wedge_angle.push_back(0.);   // the border gap: no wedge
+        U.wedge_area.push_back(0.);
         break;
       }
       double twice_area, dot;
       geometry.corner(h, twice_area, dot);
       U.wedge_angle.push_back(std::atan2(twice_area, dot));
+      U.wedge_area.push_back(0.5 * twice_area);
+      // the corners at j_{k+1} and j_k face the edges (i, j_k) and (i, j_{k+1}); the ring of j
+      // evaluates the same corners, so the weights come out exactly symmetric
+      geometry.corner(prev(h, tm), twice_area, dot);
+      U.cot_weight.back() += 0.5 * dot / twice_area;
+      geometry.corner(next(h, tm), twice_area, dot);
+      carry = 0.5 * dot / twice_area;
       h = opposite(prev(h, tm), tm);
     }
     while(h != h0);
+    if(!U.on_border[i]) U.cot_weight[U.offset[i]] += carry;   // the last wedge closes on slot 0
     U.offset[i + 1] = U.neighbor.size();
 
     double theta = 0.;

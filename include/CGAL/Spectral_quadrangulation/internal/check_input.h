@@ -13,6 +13,7 @@
 #include <CGAL/boost/graph/iterator.h>
 #include <CGAL/number_utils.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -98,6 +99,19 @@ void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, cons
     if(walked != incoming[get(vim, v)] || border > 1)
       throw_invalid_input("vertex " + std::to_string(get(vim, v)) +
                           " is non-manifold (its incident faces form more than one fan)");
+  }
+
+  // Two edges joining the same pair of vertices (a multi-edge) make the operators ambiguous.
+  std::vector<std::size_t> ring;
+  for(auto v : vertices(tm))
+  {
+    ring.clear();
+    for(auto w : CGAL::vertices_around_target(halfedge(v, tm), tm)) ring.push_back(get(vim, w));
+    std::sort(ring.begin(), ring.end());
+    const auto dup = std::adjacent_find(ring.begin(), ring.end());
+    if(dup != ring.end())
+      throw_invalid_input("vertices " + std::to_string(get(vim, v)) + " and " + std::to_string(*dup) +
+                          " are joined by more than one edge");
   }
 }
 
