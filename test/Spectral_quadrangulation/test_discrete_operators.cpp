@@ -14,6 +14,9 @@
 
 #include <cstdlib>
 #include <string>
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/global_control.h>
+#endif
 
 #include <cmath>
 #include <random>
@@ -245,6 +248,24 @@ BOOST_AUTO_TEST_CASE(sphere_hessian_converges)
     }
     BOOST_TEST(previous_error < 0.02);
   }
+}
+
+BOOST_AUTO_TEST_CASE(same_result_whatever_the_thread_count)
+{
+  const Mesh m = irregular_planar_mesh(40, 30, 9, 2000, 20);   // several fit blocks, all kinds of stencils
+  const SQ::Discrete_operators a = SQ::compute_discrete_operators(m);
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
+#endif
+  const SQ::Discrete_operators b = SQ::compute_discrete_operators(m);
+  for(const auto& pair : {std::make_pair(&a.taylor.Q_uv, &b.taylor.Q_uv), std::make_pair(&a.taylor.Q_u, &b.taylor.Q_u)})
+  {
+    BOOST_TEST_REQUIRE(pair.first->nonZeros() == pair.second->nonZeros());
+    BOOST_TEST(std::equal(pair.first->valuePtr(), pair.first->valuePtr() + pair.first->nonZeros(), pair.second->valuePtr()));
+    BOOST_TEST(std::equal(pair.first->innerIndexPtr(), pair.first->innerIndexPtr() + pair.first->nonZeros(),
+                          pair.second->innerIndexPtr()));
+  }
+  BOOST_TEST(a.fit_rings == b.fit_rings, boost::test_tools::per_element());
 }
 
 BOOST_AUTO_TEST_CASE(fallback_coverage_no_nan)
