@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 namespace SQ = CGAL::Spectral_quadrangulation;
@@ -280,6 +281,16 @@ BOOST_AUTO_TEST_CASE(spd_models_agree)
   const Eigen::VectorXd z = cholmod_solver.solve(rhs);
   BOOST_TEST((x - z).lpNorm<Eigen::Infinity>() <= 1e-10 * x.lpNorm<Eigen::Infinity>());
 #endif
+
+  // the named parameter selects the model
+  auto chosen = SQ::internal::make_spd_solver(SQP::sparse_linear_solver(SQ::Eigen_sparse_linear_solver()));
+  static_assert(std::is_same<decltype(chosen), SQ::internal::SPD_solver<SQ::Eigen_sparse_linear_solver>>::value,
+                "sparse_linear_solver selects the SPD model");
+  auto defaulted = SQ::internal::make_spd_solver(SQP::default_values());
+  static_assert(std::is_same<decltype(defaulted), SQ::internal::SPD_solver<SQ::Default_sparse_linear_solver>>::value,
+                "default SPD model");
+  chosen.factor(A);
+  BOOST_TEST((chosen.solve(rhs) - x).lpNorm<Eigen::Infinity>() <= 1e-12 * x.lpNorm<Eigen::Infinity>());
 
 #ifdef CGAL_SQ_USE_CHOLMOD
   // a matrix that is not positive definite is reported, not solved silently

@@ -9,6 +9,7 @@
 #define CGAL_SPECTRAL_QUADRANGULATION_SOLVER_TRAITS_H
 
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/parameters.h>
 
 #include <CGAL/Eigen_solver_traits.h>
 #include <CGAL/Eigen_sparse_matrix.h>
@@ -80,6 +81,22 @@ private:
   std::unique_ptr<LA_matrix> matrix_;   // must outlive the factorization (CGAL's traits keep a pointer)
   std::size_t n_ = 0;
 };
+
+/// The SPD solver a stage uses: the named parameter `sparse_linear_solver` (a model of
+/// `SparseLinearAlgebraWithFactorTraits_d`), else `Default_sparse_linear_solver`.
+template <class NamedParameters>
+struct Get_sparse_linear_solver
+{
+  typedef typename internal_np::Lookup_named_param_def<internal_np::sparse_linear_solver_t, NamedParameters,
+                                                       Default_sparse_linear_solver>::type type;
+};
+
+template <class NamedParameters>
+SPD_solver<typename Get_sparse_linear_solver<NamedParameters>::type> make_spd_solver(const NamedParameters& np)
+{
+  typedef typename Get_sparse_linear_solver<NamedParameters>::type LA;
+  return SPD_solver<LA>(parameters::choose_parameter<LA>(parameters::get_parameter(np, internal_np::sparse_linear_solver)));
+}
 
 } // namespace internal
 } // namespace Spectral_quadrangulation
