@@ -100,7 +100,7 @@ struct Vertex_umbrellas
   std::vector<double> scale;            // 2π/Θ_i inside, 1 on the border (keeps flat borders isometric)
   std::vector<unsigned char> on_border;
 
-  std::size_t size() const { return scale.size(); }
+  std::size_t size() const { return on_border.size(); }
   std::size_t begin(std::size_t i) const { return offset[i]; }
   std::size_t end(std::size_t i) const { return offset[i + 1]; }
   std::size_t valence(std::size_t i) const { return offset[i + 1] - offset[i]; }
@@ -127,6 +127,38 @@ first_outgoing_halfedge(typename boost::graph_traits<TriangleMesh>::vertex_descr
   return start;
 }
 
+/// The connectivity of the rings only (offset, neighbor, on_border); `slot_halfedges`, when
+/// given, receives the outgoing halfedge of every slot (i → j_k).
+template <class TriangleMesh, class VertexIndexMap>
+Vertex_umbrellas make_vertex_rings(
+  const TriangleMesh& tm, const VertexIndexMap& vim,
+  std::vector<typename boost::graph_traits<TriangleMesh>::halfedge_descriptor>* slot_halfedges = nullptr)
+{
+  Vertex_umbrellas U;
+  const std::size_t n = num_vertices(tm);
+  U.offset.assign(n + 1, 0);
+  U.on_border.assign(n, 0);
+  U.neighbor.reserve(num_halfedges(tm));
+  std::vector<typename boost::graph_traits<TriangleMesh>::vertex_descriptor> by_index(n);
+  for(auto v : vertices(tm)) by_index[get(vim, v)] = v;
+  for(std::size_t i = 0; i < n; ++i)
+  {
+    const auto h0 = first_outgoing_halfedge(by_index[i], tm);
+    U.on_border[i] = is_border(opposite(h0, tm), tm) ? 1 : 0;
+    auto h = h0;
+    do
+    {
+      U.neighbor.push_back(get(vim, target(h, tm)));
+      if(slot_halfedges) slot_halfedges->push_back(h);
+      if(is_border(h, tm)) break;      // the border gap closes the ring of a border vertex
+      h = opposite(prev(h, tm), tm);
+    }
+    while(h != h0);
+    U.offset[i + 1] = U.neighbor.size();
+  }
+  return U;
+}
+
 /// Builds the umbrellas from a geometry (`Point_geometry` or `Metric_geometry`); `vim` maps
 /// vertices to 0..n-1. The mesh must already have passed the input checks.
 template <class TriangleMesh, class VertexIndexMap, class Geometry>
@@ -134,56 +166,40 @@ Vertex_umbrellas make_vertex_umbrellas(const TriangleMesh& tm, const VertexIndex
                                        const Geometry& geometry)
 {
   const double two_pi = 2. * CGAL_PI;
-  Vertex_umbrellas U;
-  const std::size_t n = num_vertices(tm);
-  U.offset.assign(n + 1, 0);
+  std::vector<typename boost::graph_traits<TriangleMesh>::halfedge_descriptor> slot_halfedge;
+  Vertex_umbrellas U = make_vertex_rings(tm, vim, &slot_halfedge);
+  const std::size_t n = U.size();
+  const std::size_t slots = U.neighbor.size();
+  U.length.assign(slots, 0.);
+  U.cot_weight.assign(slots, 0.);
+  U.wedge_angle.assign(slots, 0.);   // stays 0 for the border gap
+  U.wedge_area.assign(slots, 0.);
   U.scale.assign(n, 1.);
-  U.on_border.assign(n, 0);
-
-  std::vector<typename boost::graph_traits<TriangleMesh>::vertex_descriptor> by_index(n);
-  for(auto v : vertices(tm)) by_index[get(vim, v)] = v;
-
   for(std::size_t i = 0; i < n; ++i)
   {
-    const auto v = by_index[i];
-    const auto h0 = first_outgoing_halfedge(v, tm);
-    U.on_border[i] = is_border(opposite(h0, tm), tm) ? 1 : 0;
-    auto h = h0;
-    double carry = 0.;   // the previous wedge's cot contribution to the current slot
-    do
+    const std::size_t b = U.offset[i], e = U.offset[i + 1];
+    for(std::size_t s = b; s < e; ++s)
     {
-      U.neighbor.push_back(get(vim, target(h, tm)));
-      U.length.push_back(geometry.length(h));
-      U.cot_weight.push_back(carry);
-      carry = 0.;
-      if(is_border(h, tm))
-      {
-        U.wedge_angle.push_back(0.);   // the border gap: no wedge
-        U.wedge_area.push_back(0.);
-        break;
-      }
+      const auto h = slot_halfedge[s];
+      U.length[s] = geometry.length(h);
+      if(is_border(h, tm)) continue;
       double twice_area, dot;
       geometry.corner(h, twice_area, dot);
-      U.wedge_angle.push_back(std::atan2(twice_area, dot));
-      U.wedge_area.push_back(0.5 * twice_area);
+      U.wedge_angle[s] = std::atan2(twice_area, dot);
+      U.wedge_area[s] = 0.5 * twice_area;
       // the corners at j_{k+1} and j_k face the edges (i, j_k) and (i, j_{k+1}); the ring of j
       // evaluates the same corners, so the weights come out exactly symmetric
       geometry.corner(prev(h, tm), twice_area, dot);
-      U.cot_weight.back() += 0.5 * dot / twice_area;
+      U.cot_weight[s] += 0.5 * dot / twice_area;
       geometry.corner(next(h, tm), twice_area, dot);
-      carry = 0.5 * dot / twice_area;
-      h = opposite(prev(h, tm), tm);
+      U.cot_weight[s + 1 < e ? s + 1 : b] += 0.5 * dot / twice_area;   // an interior ring closes on slot 0
     }
-    while(h != h0);
-    if(!U.on_border[i]) U.cot_weight[U.offset[i]] += carry;   // the last wedge closes on slot 0
-    U.offset[i + 1] = U.neighbor.size();
-
     double theta = 0.;
-    for(std::size_t s = U.offset[i]; s < U.offset[i + 1]; ++s) theta += U.wedge_angle[s];
+    for(std::size_t s = b; s < e; ++s) theta += U.wedge_angle[s];
     U.scale[i] = U.on_border[i] ? 1. : (theta > 0 ? two_pi / theta : 1.);
   }
 
-  U.polar_angle.assign(U.neighbor.size(), 0.);
+  U.polar_angle.assign(slots, 0.);
   for(std::size_t i = 0; i < n; ++i)
   {
     double phi = 0.;
