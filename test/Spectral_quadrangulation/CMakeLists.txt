@@ -19,3 +19,4 @@ endfunction()
 
 sq_add_test(test_discrete_operators SHARED_DATA LABELS "unit;operators")
 sq_add_test(test_eigen_band LABELS "unit;solver")
+sq_add_test(test_morse_smale_complex SHARED_DATA LABELS "unit;morse_smale")

@@ -32,12 +32,10 @@ constexpr double degenerate_face_ratio = 1e-12;
   throw Invalid_input("Spectral_quadrangulation: " + what);
 }
 
-/// Checks that `tm` is a non-empty, manifold, pure triangle mesh with finite coordinates, no
-/// isolated vertex and no face of zero area, measured by `geometry` (the points or a user metric).
-template <class TriangleMesh, class VertexPointMap, class VertexIndexMap, class FaceIndexMap,
-          class Geometry>
-void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, const VertexIndexMap& vim,
-                         const FaceIndexMap& fim, const Geometry& geometry)
+/// Checks that `tm` is a non-empty, manifold, pure triangle mesh without isolated vertices or
+/// multi-edges (connectivity only).
+template <class TriangleMesh, class VertexIndexMap, class FaceIndexMap>
+void check_mesh_connectivity(const TriangleMesh& tm, const VertexIndexMap& vim, const FaceIndexMap& fim)
 {
   typedef boost::graph_traits<TriangleMesh> GT;
   if(num_vertices(tm) == 0 || num_faces(tm) == 0)
@@ -45,18 +43,8 @@ void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, cons
                         std::to_string(num_faces(tm)) + " faces)");
 
   for(auto v : vertices(tm))
-  {
-    const auto& p = get(vpm, v);
-    const double x = CGAL::to_double(p.x()), y = CGAL::to_double(p.y()), z = CGAL::to_double(p.z());
-    if(!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-    {
-      std::ostringstream os;
-      os << "vertex " << get(vim, v) << " has a non-finite coordinate (" << x << " " << y << " " << z << ")";
-      throw_invalid_input(os.str());
-    }
     if(halfedge(v, tm) == GT::null_halfedge())
       throw_invalid_input("vertex " + std::to_string(get(vim, v)) + " is isolated (no incident face)");
-  }
 
   for(auto f : faces(tm))
   {
@@ -65,23 +53,6 @@ void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, cons
     if(degree != 3)
       throw_invalid_input("face " + std::to_string(get(fim, f)) + " has " + std::to_string(degree) +
                           " vertices; only triangle meshes are accepted");
-  }
-
-  for(auto f : faces(tm))
-  {
-    const auto h = halfedge(f, tm);
-    const double a = geometry.length(h), b = geometry.length(next(h, tm)), c = geometry.length(prev(h, tm));
-    if(!(std::isfinite(a) && std::isfinite(b) && std::isfinite(c)) || !(a > 0 && b > 0 && c > 0))
-      throw_invalid_input("face " + std::to_string(get(fim, f)) +
-                          " has an edge of zero, negative or non-finite length");
-    const double lmax = (std::max)(a, (std::max)(b, c));
-    double twice_area, dot;
-    geometry.corner(h, twice_area, dot);
-    if(!(0.5 * twice_area > degenerate_face_ratio * lmax * lmax))
-      throw_invalid_input("face " + std::to_string(get(fim, f)) + " (vertices " +
-                          std::to_string(get(vim, source(h, tm))) + ", " +
-                          std::to_string(get(vim, target(h, tm))) + ", " +
-                          std::to_string(get(vim, target(next(h, tm), tm))) + ") has zero area");
   }
 
   // A manifold vertex has one umbrella: its CCW walk reaches every halfedge that ends at it,
@@ -112,6 +83,45 @@ void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, cons
     if(dup != ring.end())
       throw_invalid_input("vertices " + std::to_string(get(vim, v)) + " and " + std::to_string(*dup) +
                           " are joined by more than one edge");
+  }
+}
+
+/// Checks the connectivity (above), then finite coordinates and faces of non-zero area,
+/// measured by `geometry` (the points or a user metric).
+template <class TriangleMesh, class VertexPointMap, class VertexIndexMap, class FaceIndexMap,
+          class Geometry>
+void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, const VertexIndexMap& vim,
+                         const FaceIndexMap& fim, const Geometry& geometry)
+{
+  if(num_vertices(tm) != 0)
+    for(auto v : vertices(tm))
+    {
+      const auto& p = get(vpm, v);
+      const double x = CGAL::to_double(p.x()), y = CGAL::to_double(p.y()), z = CGAL::to_double(p.z());
+      if(!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+      {
+        std::ostringstream os;
+        os << "vertex " << get(vim, v) << " has a non-finite coordinate (" << x << " " << y << " " << z << ")";
+        throw_invalid_input(os.str());
+      }
+    }
+  check_mesh_connectivity(tm, vim, fim);
+
+  for(auto f : faces(tm))
+  {
+    const auto h = halfedge(f, tm);
+    const double a = geometry.length(h), b = geometry.length(next(h, tm)), c = geometry.length(prev(h, tm));
+    if(!(std::isfinite(a) && std::isfinite(b) && std::isfinite(c)) || !(a > 0 && b > 0 && c > 0))
+      throw_invalid_input("face " + std::to_string(get(fim, f)) +
+                          " has an edge of zero, negative or non-finite length");
+    const double lmax = (std::max)(a, (std::max)(b, c));
+    double twice_area, dot;
+    geometry.corner(h, twice_area, dot);
+    if(!(0.5 * twice_area > degenerate_face_ratio * lmax * lmax))
+      throw_invalid_input("face " + std::to_string(get(fim, f)) + " (vertices " +
+                          std::to_string(get(vim, source(h, tm))) + ", " +
+                          std::to_string(get(vim, target(h, tm))) + ", " +
+                          std::to_string(get(vim, target(next(h, tm), tm))) + ") has zero area");
   }
 }
 

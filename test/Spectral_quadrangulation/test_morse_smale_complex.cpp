@@ -1,0 +1,216 @@
+// Stage 4: the Morse–Smale complex of analytic and random fields (critical points so far).
+#define BOOST_TEST_MODULE morse_smale_complex
+#include <boost/test/unit_test.hpp>
+
+#include "test_meshes.h"
+
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <random>
+#include <string>
+
+namespace SQ = CGAL::Spectral_quadrangulation;
+using namespace sq_test;
+typedef SQ::Morse_smale_complex<Mesh> MSC;
+
+namespace {
+
+// a generic rotation, so that no analytic critical point or nodal line meets a vertex
+Point rotated(const Point& p)
+{
+  const double a = 0.3, b = 0.7, c = 1.1;
+  const double x1 = std::cos(a) * p.x() - std::sin(a) * p.y(), y1 = std::sin(a) * p.x() + std::cos(a) * p.y();
+  const double y2 = std::cos(b) * y1 - std::sin(b) * p.z(), z2 = std::sin(b) * y1 + std::cos(b) * p.z();
+  const double x3 = std::cos(c) * x1 + std::sin(c) * z2, z3 = -std::sin(c) * x1 + std::cos(c) * z2;
+  return Point(x3, y2, z3);
+}
+
+template <class F>
+Eigen::VectorXd sample(const Mesh& m, F f)
+{
+  Eigen::VectorXd v(m.number_of_vertices());
+  for(auto x : m.vertices()) v[x] = f(m.point(x));
+  return v;
+}
+
+// f = Σ random smooth modes of low frequency (a "random smooth field")
+Eigen::VectorXd random_field(const Mesh& m, std::mt19937& rng, int modes = 5)
+{
+  std::normal_distribution<double> g(0., 1.);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(m.number_of_vertices());
+  CGAL::Bbox_3 box;
+  for(auto v : m.vertices()) box += m.point(v).bbox();
+  const double size = std::max({box.xmax() - box.xmin(), box.ymax() - box.ymin(), box.zmax() - box.zmin()});
+  for(int k = 0; k < modes; ++k)
+  {
+    const double kx = g(rng) * 6 / size, ky = g(rng) * 6 / size, kz = g(rng) * 6 / size, phase = g(rng), amp = g(rng);
+    for(auto v : m.vertices())
+    {
+      const Point& p = m.point(v);
+      f[v] += amp * std::cos(kx * p.x() + ky * p.y() + kz * p.z() + phase);
+    }
+  }
+  return f;
+}
+
+Mesh read(const std::string& file)
+{
+  Mesh m;
+  BOOST_TEST_REQUIRE(CGAL::IO::read_polygon_mesh(file, m), "reading " << file);
+  return m;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(critical_points)
+
+BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
+{
+  // [0,2)² with samples at (i + ½)h: the analytic critical points fall between vertices
+  for(int N : {20, 28, 36})
+  {
+    const double h = 2. / N;
+    const Mesh m = flat_torus(N, N, h);
+    for(double eps : {0., 1e-9})
+    {
+      std::mt19937 rng(N);
+      std::uniform_real_distribution<double> noise(-1., 1.);
+      Eigen::VectorXd f(m.number_of_vertices());
+      for(auto v : m.vertices())
+      {
+        const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
+        f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h) + eps * noise(rng);
+      }
+      const MSC msc(m, f);
+      BOOST_TEST(msc.check_invariants() == "");
+      if(eps == 0.)
+      {
+        BOOST_TEST(msc.number_of_maxima() == 2u, "N " << N);
+        BOOST_TEST(msc.number_of_minima() == 2u);
+        BOOST_TEST(msc.number_of_saddles() == 4u);
+      }
+      else
+      {
+        // the noise may split a symmetric extremum into extremum–saddle pairs (of persistence
+        // ~eps, for the cancellation to remove), never remove one
+        BOOST_TEST(msc.number_of_maxima() >= 2u);
+        BOOST_TEST(msc.number_of_minima() >= 2u);
+        BOOST_TEST(msc.number_of_saddles() == 4u + (msc.number_of_maxima() - 2u) + (msc.number_of_minima() - 2u));
+      }
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sphere_xyz_and_x2_minus_y2)
+{
+  const Mesh m = unit_sphere(4);
+  const MSC xyz(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  BOOST_TEST(xyz.number_of_maxima() == 4u);
+  BOOST_TEST(xyz.number_of_minima() == 4u);
+  BOOST_TEST(xyz.number_of_saddles() == 6u);
+  BOOST_TEST(xyz.check_invariants() == "");
+  const MSC quad(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.x() - q.y() * q.y(); }));
+  BOOST_TEST(quad.number_of_maxima() == 2u);
+  BOOST_TEST(quad.number_of_minima() == 2u);
+  BOOST_TEST(quad.number_of_saddles() == 2u);
+  BOOST_TEST(quad.check_invariants() == "");
+}
+
+BOOST_AUTO_TEST_CASE(monkey_saddle_is_double)
+{
+  // a disk fan of 12 triangles around the origin, f = Re((x+iy)³)
+  std::vector<Point> P{Point(0, 0, 0)};
+  std::vector<std::array<std::size_t, 3>> T;
+  for(int k = 0; k < 12; ++k)
+  {
+    const double t = 2. * CGAL_PI * k / 12 + 0.1;
+    P.emplace_back(std::cos(t), std::sin(t), 0.);
+    T.push_back({0, static_cast<std::size_t>(1 + k), static_cast<std::size_t>(1 + (k + 1) % 12)});
+  }
+  const Mesh m = from_soup(P, T);
+  const MSC msc(m, sample(m, [](const Point& p) { return p.x() * p.x() * p.x() - 3 * p.x() * p.y() * p.y(); }));
+  BOOST_TEST_REQUIRE(msc.type(0) == SQ::Critical_point_type::saddle);
+  std::size_t found = 0;
+  for(const SQ::Critical_point& c : msc.critical_points())
+    if(c.vertex == 0) { BOOST_TEST(c.multiplicity == 2); BOOST_TEST(!c.on_border); ++found; }
+  BOOST_TEST(found == 1u);
+  BOOST_TEST(msc.number_of_saddles() == 2u);          // counted with multiplicity
+  BOOST_TEST(msc.check_invariants() == "");           // the border maxima and minima balance it
+}
+
+BOOST_AUTO_TEST_CASE(border_rule_on_a_disk)
+{
+  // f = x on a planar grid: one border minimum, one border maximum, nothing else
+  const Mesh m = planar_grid(8, 6, 1.3, 1.);
+  const MSC msc(m, sample(m, [](const Point& p) { return p.x() + 0.01 * p.y(); }));
+  BOOST_TEST(msc.number_of_minima(true) == 1u);
+  BOOST_TEST(msc.number_of_maxima(true) == 1u);
+  BOOST_TEST(msc.number_of_minima() + msc.number_of_maxima() + msc.number_of_saddles() + msc.number_of_saddles(true) == 0u);
+  BOOST_TEST(msc.check_invariants() == "");
+}
+
+// Banchoff's formula holds for every field: a test of the classification as a whole.
+BOOST_AUTO_TEST_CASE(euler_characteristic_of_random_fields)
+{
+  std::vector<Mesh> meshes;
+  meshes.push_back(read(CGAL::data_file_path("meshes/elephant.off")));
+  meshes.push_back(read(CGAL::data_file_path("meshes/knot1.off")));
+  meshes.push_back(read(CGAL::data_file_path("meshes/mech-holes-shark.off")));
+  Mesh noisy = unit_sphere(3);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.01, 0.01);
+  for(auto v : noisy.vertices())
+  {
+    const Point& p = noisy.point(v);
+    noisy.point(v) = Point(p.x() + jitter(rng), p.y() + jitter(rng), p.z() + jitter(rng));
+  }
+  meshes.push_back(noisy);
+  meshes.push_back(planar_grid(12, 9, 1., 1., true));
+  for(const Mesh& m : meshes)
+    for(int trial = 0; trial < 40; ++trial)
+    {
+      const MSC msc(m, random_field(m, rng));
+      BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
+    }
+}
+
+BOOST_AUTO_TEST_CASE(degenerate_fields)
+{
+  const Mesh m = unit_sphere(3);
+  // constant and flat fields: the total order still gives a valid set of critical points
+  const MSC constant(m, Eigen::VectorXd::Constant(m.number_of_vertices(), 2.5));
+  BOOST_TEST(constant.check_invariants() == "");
+  BOOST_TEST(constant.number_of_minima() >= 1u);
+  BOOST_TEST(constant.number_of_maxima() >= 1u);
+  const MSC flat(m, sample(m, [](const Point& p) { return std::round(3 * p.x()) + std::round(2 * p.z()); }));
+  BOOST_TEST(flat.check_invariants() == "");
+
+  Eigen::VectorXd nan = Eigen::VectorXd::Zero(m.number_of_vertices());
+  nan[7] = std::nan("");
+  BOOST_CHECK_EXCEPTION(MSC(m, nan), SQ::Invalid_input, [](const SQ::Invalid_input& e) {
+    return std::string(e.what()).find("vertex 7") != std::string::npos;
+  });
+  BOOST_CHECK_THROW(MSC(m, Eigen::VectorXd::Zero(3)), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_CASE(shared_data)
+{
+  const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
+  BOOST_TEST_REQUIRE(dir != nullptr, "SQ_SHARED_DATA_DIR is not set");
+  std::mt19937 rng(17);
+  for(const char* name : {"face", "flatmesh", "rocker-arm", "dome"})
+  {
+    const Mesh m = read(std::string(dir) + "/" + name + ".off");
+    for(int trial = 0; trial < 10; ++trial)
+    {
+      const MSC msc(m, random_field(m, rng));
+      BOOST_TEST(msc.check_invariants() == "", name << " trial " << trial);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
