@@ -214,3 +214,67 @@ BOOST_AUTO_TEST_CASE(shared_data)
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(gradient_separatrices_cells)
+
+namespace {
+
+// On a closed mesh the critical cells of the gradient match the PL critical points.
+void check_gradient_matches_pl(const MSC& msc)
+{
+  BOOST_TEST(msc.minima().size() == msc.number_of_minima());
+  BOOST_TEST(msc.maxima().size() == msc.number_of_maxima());
+  BOOST_TEST(msc.saddles().size() == msc.number_of_saddles());
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
+{
+  const int N = 20;
+  const double h = 2. / N;
+  const Mesh m = flat_torus(N, N, h);
+  Eigen::VectorXd f(m.number_of_vertices());
+  for(auto v : m.vertices())
+  {
+    const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
+    f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h);
+  }
+  const MSC msc(m, f);
+  BOOST_TEST(msc.check_invariants() == "");
+  check_gradient_matches_pl(msc);
+  BOOST_TEST(msc.separatrices().size() == 16u);
+  BOOST_TEST(msc.number_of_cells() == 8u);
+}
+
+BOOST_AUTO_TEST_CASE(sphere_cells)
+{
+  const Mesh m = unit_sphere(4);
+  const MSC xyz(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  BOOST_TEST(xyz.check_invariants() == "");
+  check_gradient_matches_pl(xyz);
+  BOOST_TEST(xyz.separatrices().size() == 24u);
+  BOOST_TEST(xyz.number_of_cells() == 12u);
+  const MSC quad(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.x() - q.y() * q.y(); }));
+  BOOST_TEST(quad.check_invariants() == "");
+  BOOST_TEST(quad.number_of_cells() == 4u);
+}
+
+BOOST_AUTO_TEST_CASE(random_fields_closed_meshes)
+{
+  std::mt19937 rng(23);
+  std::vector<Mesh> meshes;
+  meshes.push_back(read(CGAL::data_file_path("meshes/elephant.off")));
+  meshes.push_back(read(CGAL::data_file_path("meshes/knot1.off")));
+  meshes.push_back(unit_sphere(3));
+  for(const Mesh& m : meshes)
+    for(int trial = 0; trial < 30; ++trial)
+    {
+      const MSC msc(m, random_field(m, rng));
+      BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
+      check_gradient_matches_pl(msc);
+      BOOST_TEST(msc.separatrices().size() == 4 * msc.saddles().size());
+    }
+}
+
+BOOST_AUTO_TEST_SUITE_END()

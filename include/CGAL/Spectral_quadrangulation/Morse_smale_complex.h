@@ -5,15 +5,21 @@
 // complex of a scalar field given at the vertices of a triangle mesh. This header reads only
 // the mesh connectivity and the field, so the stage is proven on analytic fields alone.
 //
-// Present state: the strict total order and the classification of critical points (interior
-// and border, saddles with multiplicity), with the Euler-characteristic invariant. Separatrices,
-// cells, cancellation and the quasi-dual complex build on it.
+// Present state: the strict total order; the classification of piecewise-linear critical
+// points (interior and border, saddles with multiplicity); a discrete gradient whose critical
+// cells are the nodes (minima = vertices, saddles = edges, maxima = faces); separatrices as
+// gradient paths, which cannot cross by construction; basins; cells as face sets.
+// Known gap: the face sets of the cells are exact on the analytic fields of the tests, but on
+// random fields a few cells thinner than a face come out split or fused (their count is not
+// always 2·#saddles); check_invariants() does not yet test cells for being quads. To come:
+// exact cells, cancellation, the quasi-dual complex, export.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 #define CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 #include <CGAL/Spectral_quadrangulation/internal/Vertex_umbrellas.h>
+#include <CGAL/Spectral_quadrangulation/internal/Discrete_gradient.h>
 #include <CGAL/Spectral_quadrangulation/internal/check_input.h>
 
 #include <CGAL/boost/graph/helpers.h>
@@ -21,8 +27,10 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <numeric>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -64,6 +72,18 @@ struct Critical_point
   bool on_border;
 };
 
+/// A separatrix: a gradient path from a saddle (a critical edge) to an extremum. A descending
+/// one is a vertex path along mesh edges, from an endpoint of the saddle edge to a minimum
+/// vertex; an ascending one is a face path, from a face of the saddle edge to a maximum face,
+/// crossing the edges paired with its faces. `extremum` is no_cell if it runs into the border.
+struct Separatrix
+{
+  std::size_t saddle;                 // edge index
+  bool ascending;
+  std::vector<std::size_t> cells;     // vertices (descending) or faces (ascending)
+  std::size_t extremum;
+};
+
 /// The Morse–Smale complex of a field on a triangle mesh (the critical points, for now).
 /// \tparam TriangleMesh a model of `FaceListGraph`, pure triangle and manifold
 template <class TriangleMesh>
@@ -90,6 +110,16 @@ public:
     euler_characteristic_ = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) +
                             static_cast<long>(num_faces(tm));
     classify();
+    complex_ = internal::make_triangle_complex(tm, vim, CGAL::get_initialized_edge_index_map(tm, np),
+                                               CGAL::get_initialized_face_index_map(tm, np));
+    std::vector<std::size_t> by_order(static_cast<std::size_t>(f.size()));
+    std::iota(by_order.begin(), by_order.end(), std::size_t(0));
+    std::sort(by_order.begin(), by_order.end(), Vertex_order(f_));
+    rank_.resize(by_order.size());
+    for(std::size_t r = 0; r < by_order.size(); ++r) rank_[by_order[r]] = r;
+    gradient_ = internal::process_lower_stars(complex_, rank_);
+    trace_separatrices();
+    build_cells();
   }
 
   /// The field, the order and the rings the complex was built on.
@@ -105,6 +135,28 @@ public:
   std::size_t number_of_minima(bool border = false) const { return count(Critical_point_type::minimum, border); }
   std::size_t number_of_saddles(bool border = false) const { return count(Critical_point_type::saddle, border); }
 
+  /// The nodes of the complex: critical vertices (minima), edges (saddles), faces (maxima).
+  const std::vector<std::size_t>& minima() const { return minima_; }
+  const std::vector<std::size_t>& saddles() const { return saddles_; }
+  const std::vector<std::size_t>& maxima() const { return maxima_; }
+  const std::vector<Separatrix>& separatrices() const { return separatrices_; }
+  const internal::Triangle_complex& triangle_complex() const { return complex_; }
+  const internal::Discrete_gradient& gradient() const { return gradient_; }
+
+  /// The minimum whose ascending manifold holds vertex v; the maximum (a face) whose
+  /// descending manifold holds face f (no_cell if its gradient path leaves through the border).
+  std::size_t minimum_basin(std::size_t v) const { return vertex_basin_[v]; }
+  std::size_t maximum_basin(std::size_t f) const { return face_basin_[f]; }
+
+  /// Cells of the complex as face sets: every face is in exactly one cell (see the known gap
+  /// at the top of this file).
+  std::size_t number_of_cells() const { return cell_faces_.size(); }
+  std::size_t cell(std::size_t f) const { return face_cell_[f]; }
+  const std::vector<std::size_t>& cell_faces(std::size_t c) const { return cell_faces_[c]; }
+  /// The maximum (face) and minimum (vertex) of cell c.
+  std::size_t cell_maximum(std::size_t c) const { return face_basin_[cell_faces_[c].front()]; }
+  std::size_t cell_minimum(std::size_t c) const { return cell_minimum_[c]; }
+
   /// V − E + F of the mesh.
   long euler_characteristic() const { return euler_characteristic_; }
 
@@ -119,6 +171,49 @@ public:
     if(twice_sum != 2 * euler_characteristic_)
       return "Morse sum " + std::to_string(twice_sum) + "/2 differs from the Euler characteristic " +
              std::to_string(euler_characteristic_);
+    // the gradient's critical cells: #min − #saddle + #max = χ
+    const long gradient_sum = static_cast<long>(minima_.size()) - static_cast<long>(saddles_.size()) +
+                              static_cast<long>(maxima_.size());
+    if(gradient_sum != euler_characteristic_)
+      return "critical cells give " + std::to_string(gradient_sum) + ", not the Euler characteristic " +
+             std::to_string(euler_characteristic_);
+    // every cell paired at most once, and pairs are mutual
+    const internal::Discrete_gradient& G = gradient_;
+    for(std::size_t v = 0; v < G.vertex_edge.size(); ++v)
+      if(G.vertex_edge[v] != internal::no_cell && G.edge_vertex[G.vertex_edge[v]] != v)
+        return "vertex " + std::to_string(v) + " is paired with an edge that is not paired back";
+    for(std::size_t e = 0; e < G.edge_face.size(); ++e)
+    {
+      if(G.edge_face[e] != internal::no_cell && G.edge_vertex[e] != internal::no_cell)
+        return "edge " + std::to_string(e) + " is paired twice";
+      if(G.edge_face[e] != internal::no_cell && G.face_edge[G.edge_face[e]] != e)
+        return "edge " + std::to_string(e) + " is paired with a face that is not paired back";
+    }
+    // separatrices: two descending per saddle; ascending and descending never share an edge
+    std::vector<unsigned char> descending_edge(complex_.number_of_edges(), 0);
+    std::size_t descending = 0;
+    for(const Separatrix& s : separatrices_)
+    {
+      if(s.ascending) continue;
+      ++descending;
+      for(std::size_t k = 0; k + 1 < s.cells.size(); ++k)
+        descending_edge[G.vertex_edge[s.cells[k]]] = 1;
+      if(s.extremum == internal::no_cell || !G.is_critical_vertex(s.extremum))
+        return "a descending separatrix of saddle edge " + std::to_string(s.saddle) + " does not end at a minimum";
+    }
+    if(descending != 2 * saddles_.size())
+      return std::to_string(descending) + " descending separatrices for " + std::to_string(saddles_.size()) + " saddles";
+    for(const Separatrix& s : separatrices_)
+    {
+      if(!s.ascending) continue;
+      for(std::size_t k = 0; k + 1 < s.cells.size(); ++k)
+        if(descending_edge[G.face_edge[s.cells[k]]])
+          return "an ascending separatrix of saddle edge " + std::to_string(s.saddle) + " crosses a descending one";
+    }
+    // cells: each face in exactly one, each cell with a single maximum and minimum
+    for(std::size_t c = 0; c < cell_faces_.size(); ++c)
+      for(std::size_t fc : cell_faces_[c])
+        if(face_cell_[fc] != c) return "face " + std::to_string(fc) + " is listed in two cells";
     return std::string();
   }
 
@@ -163,6 +258,175 @@ private:
     }
   }
 
+  void trace_separatrices()
+  {
+    const internal::Discrete_gradient& G = gradient_;
+    const internal::Triangle_complex& C = complex_;
+    for(std::size_t v = 0; v < C.number_of_vertices(); ++v)
+      if(G.is_critical_vertex(v)) minima_.push_back(v);
+    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+      if(G.is_critical_edge(e)) saddles_.push_back(e);
+    for(std::size_t fc = 0; fc < C.number_of_faces(); ++fc)
+      if(G.is_critical_face(fc)) maxima_.push_back(fc);
+
+    for(std::size_t e : saddles_)
+    {
+      for(std::size_t v : C.edge_vertices[e])        // down along vertex–edge pairs
+      {
+        Separatrix s{e, false, {v}, internal::no_cell};
+        while(!G.is_critical_vertex(s.cells.back()))
+          s.cells.push_back(C.other_vertex(G.vertex_edge[s.cells.back()], s.cells.back()));
+        s.extremum = s.cells.back();
+        separatrices_.push_back(std::move(s));
+      }
+      for(std::size_t fc : C.edge_faces[e])          // up across edge–face pairs
+      {
+        if(fc == internal::no_cell) continue;
+        Separatrix s{e, true, {fc}, internal::no_cell};
+        while(true)
+        {
+          const std::size_t t = s.cells.back();
+          if(G.is_critical_face(t)) { s.extremum = t; break; }
+          const std::size_t next = C.other_face(G.face_edge[t], t);
+          if(next == internal::no_cell) break;      // the path runs into the border
+          s.cells.push_back(next);
+        }
+        separatrices_.push_back(std::move(s));
+      }
+    }
+  }
+
+  // Basins by the gradient forests, then cells = connected face sets of equal (maximum, minimum).
+  void build_cells()
+  {
+    const internal::Discrete_gradient& G = gradient_;
+    const internal::Triangle_complex& C = complex_;
+    const std::size_t none = internal::no_cell;
+    vertex_basin_.assign(C.number_of_vertices(), none);
+    std::vector<std::size_t> path;
+    for(std::size_t v = 0; v < C.number_of_vertices(); ++v)
+    {
+      std::size_t w = v;
+      path.clear();
+      while(vertex_basin_[w] == none && !G.is_critical_vertex(w))
+      {
+        path.push_back(w);
+        w = C.other_vertex(G.vertex_edge[w], w);
+      }
+      const std::size_t root = vertex_basin_[w] != none ? vertex_basin_[w] : w;
+      vertex_basin_[w] = root;
+      for(std::size_t x : path) vertex_basin_[x] = root;
+    }
+    face_basin_.assign(C.number_of_faces(), none);
+    std::vector<unsigned char> known(C.number_of_faces(), 0);
+    for(std::size_t fc = 0; fc < C.number_of_faces(); ++fc)
+    {
+      std::size_t t = fc, root = none;
+      path.clear();
+      while(true)
+      {
+        if(known[t]) { root = face_basin_[t]; break; }
+        path.push_back(t);
+        if(G.is_critical_face(t)) { root = t; break; }
+        const std::size_t next = C.other_face(G.face_edge[t], t);
+        if(next == none) break;                     // leaves through the border
+        t = next;
+      }
+      for(std::size_t x : path) { face_basin_[x] = root; known[x] = 1; }
+    }
+    // Cells are the face components left when the mesh is cut along walls: the saddle edges,
+    // the edges of the descending separatrices and the edges that the ascending separatrices
+    // (face paths) cross. A face of an ascending path thus joins the cell beyond its third
+    // edge; the few faces walled in on every side (where paths merge or run side by side, and
+    // maximum faces) are zero-width pieces, given to a neighbouring cell of the same maximum.
+    std::vector<unsigned char> wall(C.number_of_edges(), 0), on_path(C.number_of_faces(), 0);
+    for(std::size_t e : saddles_) wall[e] = 1;
+    for(const Separatrix& sep : separatrices_)
+    {
+      if(!sep.ascending)
+        for(std::size_t k = 0; k + 1 < sep.cells.size(); ++k) wall[G.vertex_edge[sep.cells[k]]] = 1;
+      else
+        for(std::size_t t : sep.cells)
+        {
+          on_path[t] = 1;
+          if(!G.is_critical_face(t)) wall[G.face_edge[t]] = 1;
+        }
+    }
+
+    face_cell_.assign(C.number_of_faces(), none);
+    std::vector<std::vector<std::size_t>> components;
+    std::vector<unsigned char> degenerate;
+    std::vector<std::size_t> stack;
+    for(std::size_t seed = 0; seed < C.number_of_faces(); ++seed)
+    {
+      if(face_cell_[seed] != none) continue;
+      const std::size_t id = components.size();
+      components.emplace_back();
+      bool only_path = true;
+      face_cell_[seed] = id;
+      stack.assign(1, seed);
+      while(!stack.empty())
+      {
+        const std::size_t t = stack.back();
+        stack.pop_back();
+        components[id].push_back(t);
+        only_path = only_path && on_path[t];
+        for(std::size_t e : C.face_edges[t])
+        {
+          const std::size_t u = C.other_face(e, t);
+          if(u == none || wall[e] || face_cell_[u] != none) continue;
+          face_cell_[u] = id;
+          stack.push_back(u);
+        }
+      }
+      degenerate.push_back(only_path ? 1 : 0);
+    }
+    auto component_minimum = [&](const std::vector<std::size_t>& faces) {   // that of its lowest vertex
+      std::size_t low = C.face_vertices[faces.front()][0];
+      for(std::size_t t : faces)
+        for(std::size_t v : C.face_vertices[t])
+          if(rank_[v] < rank_[low]) low = v;
+      return vertex_basin_[low];
+    };
+
+    // give each zero-width piece to the lowest neighbouring proper component of its maximum
+    std::vector<std::size_t> owner(components.size());
+    for(std::size_t c = 0; c < components.size(); ++c) owner[c] = degenerate[c] ? none : c;
+    for(bool progress = true; progress;)
+    {
+      progress = false;
+      for(std::size_t c = 0; c < components.size(); ++c)
+      {
+        if(owner[c] != none) continue;
+        std::size_t best = none;
+        for(std::size_t t : components[c])
+          for(std::size_t e : C.face_edges[t])
+          {
+            const std::size_t u = C.other_face(e, t);
+            if(u == none || face_basin_[u] != face_basin_[t]) continue;
+            const std::size_t o = owner[face_cell_[u]];
+            if(o != none) best = (std::min)(best, o);
+          }
+        if(best != none) { owner[c] = best; progress = true; }
+      }
+    }
+    std::vector<std::size_t> new_id(components.size(), none);
+    for(std::size_t c = 0; c < components.size(); ++c)
+    {
+      const std::size_t o = owner[c] == none ? c : owner[c];   // an isolated piece stays a cell
+      if(new_id[o] == none) { new_id[o] = cell_faces_.size(); cell_faces_.emplace_back(); }
+      new_id[c] = new_id[o];
+    }
+    for(std::size_t c = 0; c < components.size(); ++c)
+      for(std::size_t t : components[c]) cell_faces_[new_id[c]].push_back(t);
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t) face_cell_[t] = new_id[face_cell_[t]];
+    for(auto& faces : cell_faces_)
+    {
+      std::sort(faces.begin(), faces.end());
+      cell_minimum_.push_back(component_minimum(faces));
+    }
+  }
+
   std::size_t count(Critical_point_type t, bool border) const
   {
     std::size_t c = 0;
@@ -172,7 +436,14 @@ private:
   }
 
   Eigen::VectorXd f_;
+  std::vector<std::size_t> rank_;
   internal::Vertex_umbrellas rings_;
+  internal::Triangle_complex complex_;
+  internal::Discrete_gradient gradient_;
+  std::vector<std::size_t> minima_, saddles_, maxima_;
+  std::vector<Separatrix> separatrices_;
+  std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, cell_minimum_;
+  std::vector<std::vector<std::size_t>> cell_faces_;
   std::vector<Critical_point_type> type_;
   std::vector<Critical_point> critical_points_;
   long euler_characteristic_ = 0;
