@@ -274,6 +274,17 @@ BOOST_AUTO_TEST_CASE(random_fields_closed_meshes)
       BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
       check_gradient_matches_pl(msc);
       BOOST_TEST(msc.separatrices().size() == 4 * msc.saddles().size());
+      BOOST_TEST(msc.number_of_cells() == 2 * msc.saddles().size());
+      std::size_t faces = 0;
+      for(std::size_t c = 0; c < msc.number_of_cells(); ++c)
+      {
+        faces += msc.cell_faces(c).size();
+        BOOST_TEST(!msc.cell_saddles(c).empty());
+        BOOST_TEST(msc.cell_saddles(c).size() <= 2u);
+        BOOST_TEST(msc.gradient().is_critical_face(msc.cell_maximum(c)));
+        BOOST_TEST(msc.gradient().is_critical_vertex(msc.cell_minimum(c)));
+      }
+      BOOST_TEST(faces == m.number_of_faces());
     }
 }
 

@@ -8,11 +8,10 @@
 // Present state: the strict total order; the classification of piecewise-linear critical
 // points (interior and border, saddles with multiplicity); a discrete gradient whose critical
 // cells are the nodes (minima = vertices, saddles = edges, maxima = faces); separatrices as
-// gradient paths, which cannot cross by construction; basins; cells as face sets.
-// Known gap: the face sets of the cells are exact on the analytic fields of the tests, but on
-// random fields a few cells thinner than a face come out split or fused (their count is not
-// always 2·#saddles); check_invariants() does not yet test cells for being quads. To come:
-// exact cells, cancellation, the quasi-dual complex, export.
+// gradient paths, which cannot cross by construction; basins; cells, exact on the barycentric
+// subdivision and given to the mesh faces by majority. On a closed mesh every cell is a quad
+// (one maximum, one minimum, two saddles) and there are 2·#saddles of them. To come: cells along
+// a border, multi-saddle unfolding in the cells, cancellation, the quasi-dual complex, export.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 #define CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 
@@ -148,14 +147,16 @@ public:
   std::size_t minimum_basin(std::size_t v) const { return vertex_basin_[v]; }
   std::size_t maximum_basin(std::size_t f) const { return face_basin_[f]; }
 
-  /// Cells of the complex as face sets: every face is in exactly one cell (see the known gap
-  /// at the top of this file).
+  /// Cells of the complex as face sets: every face is in exactly one cell; a cell thinner than
+  /// a face may hold none (it still has its extrema and saddles).
   std::size_t number_of_cells() const { return cell_faces_.size(); }
   std::size_t cell(std::size_t f) const { return face_cell_[f]; }
   const std::vector<std::size_t>& cell_faces(std::size_t c) const { return cell_faces_[c]; }
   /// The maximum (face) and minimum (vertex) of cell c.
-  std::size_t cell_maximum(std::size_t c) const { return face_basin_[cell_faces_[c].front()]; }
+  std::size_t cell_maximum(std::size_t c) const { return cell_maximum_[c]; }
   std::size_t cell_minimum(std::size_t c) const { return cell_minimum_[c]; }
+  /// The saddles (edges) on the border of cell c: two, or one met twice.
+  const std::vector<std::size_t>& cell_saddles(std::size_t c) const { return cell_saddles_[c]; }
 
   /// V − E + F of the mesh.
   long euler_characteristic() const { return euler_characteristic_; }
@@ -210,10 +211,17 @@ public:
         if(descending_edge[G.face_edge[s.cells[k]]])
           return "an ascending separatrix of saddle edge " + std::to_string(s.saddle) + " crosses a descending one";
     }
-    // cells: each face in exactly one, each cell with a single maximum and minimum
+    // cells: each face in exactly one; each cell a quad (one maximum, one minimum, two saddles)
     for(std::size_t c = 0; c < cell_faces_.size(); ++c)
+    {
       for(std::size_t fc : cell_faces_[c])
         if(face_cell_[fc] != c) return "face " + std::to_string(fc) + " is listed in two cells";
+      if(!cell_is_quad_[c] && border_free())   // cells along a border are not quads (to come)
+        return "cell " + std::to_string(c) + " is not a quad (" + std::to_string(cell_saddles_[c].size()) +
+               " saddles, or several extrema of a kind)";
+    }
+    if(!saddles_.empty() && border_free() && cell_faces_.size() != 2 * saddles_.size())
+        return std::to_string(cell_faces_.size()) + " cells for " + std::to_string(saddles_.size()) + " saddles";
     return std::string();
   }
 
@@ -334,97 +342,104 @@ private:
       }
       for(std::size_t x : path) { face_basin_[x] = root; known[x] = 1; }
     }
-    // Cells are the face components left when the mesh is cut along walls: the saddle edges,
-    // the edges of the descending separatrices and the edges that the ascending separatrices
-    // (face paths) cross. A face of an ascending path thus joins the cell beyond its third
-    // edge; the few faces walled in on every side (where paths merge or run side by side, and
-    // maximum faces) are zero-width pieces, given to a neighbouring cell of the same maximum.
-    std::vector<unsigned char> wall(C.number_of_edges(), 0), on_path(C.number_of_faces(), 0);
-    for(std::size_t e : saddles_) wall[e] = 1;
+    // Cells, exactly, on the barycentric subdivision: its triangles are the flags (v, e, t),
+    // v ∈ e ⊂ t, six per face. There both kinds of separatrices are edge paths: a descending one
+    // runs along the halves (v, mid e) of its mesh edges, an ascending one along the segments
+    // (mid e, centre t) through the faces it crosses. Cells are the flag components they leave;
+    // each face then goes to the cell that holds most of its six flags (the lowest on a tie),
+    // so a cell thinner than a face may keep no face at all.
+    std::vector<unsigned char> primal_wall(C.number_of_edges(), 0), dual_wall(C.number_of_edges(), 0);
+    for(std::size_t e : saddles_) primal_wall[e] = dual_wall[e] = 1;
     for(const Separatrix& sep : separatrices_)
     {
       if(!sep.ascending)
-        for(std::size_t k = 0; k + 1 < sep.cells.size(); ++k) wall[G.vertex_edge[sep.cells[k]]] = 1;
+        for(std::size_t k = 0; k + 1 < sep.cells.size(); ++k) primal_wall[G.vertex_edge[sep.cells[k]]] = 1;
       else
         for(std::size_t t : sep.cells)
-        {
-          on_path[t] = 1;
-          if(!G.is_critical_face(t)) wall[G.face_edge[t]] = 1;
-        }
+          if(!G.is_critical_face(t)) dual_wall[G.face_edge[t]] = 1;
     }
-
-    face_cell_.assign(C.number_of_faces(), none);
-    std::vector<std::vector<std::size_t>> components;
-    std::vector<unsigned char> degenerate;
-    std::vector<std::size_t> stack;
-    for(std::size_t seed = 0; seed < C.number_of_faces(); ++seed)
-    {
-      if(face_cell_[seed] != none) continue;
-      const std::size_t id = components.size();
-      components.emplace_back();
-      bool only_path = true;
-      face_cell_[seed] = id;
-      stack.assign(1, seed);
-      while(!stack.empty())
-      {
-        const std::size_t t = stack.back();
-        stack.pop_back();
-        components[id].push_back(t);
-        only_path = only_path && on_path[t];
-        for(std::size_t e : C.face_edges[t])
-        {
-          const std::size_t u = C.other_face(e, t);
-          if(u == none || wall[e] || face_cell_[u] != none) continue;
-          face_cell_[u] = id;
-          stack.push_back(u);
-        }
-      }
-      degenerate.push_back(only_path ? 1 : 0);
-    }
-    auto component_minimum = [&](const std::vector<std::size_t>& faces) {   // that of its lowest vertex
-      std::size_t low = C.face_vertices[faces.front()][0];
-      for(std::size_t t : faces)
-        for(std::size_t v : C.face_vertices[t])
-          if(rank_[v] < rank_[low]) low = v;
-      return vertex_basin_[low];
+    // flag 6t + 2k + j: face t, its edge e_k = (v_{k-1}, v_k), vertex v_k (j = 0) or v_{k-1} (j = 1)
+    const std::size_t number_of_flags = 6 * C.number_of_faces();
+    auto flag_vertex = [&](std::size_t fl) {
+      const std::size_t t = fl / 6, k = (fl % 6) / 2;
+      return C.face_vertices[t][(fl % 2 == 0) ? k : (k + 2) % 3];
     };
-
-    // give each zero-width piece to the lowest neighbouring proper component of its maximum
-    std::vector<std::size_t> owner(components.size());
-    for(std::size_t c = 0; c < components.size(); ++c) owner[c] = degenerate[c] ? none : c;
-    for(bool progress = true; progress;)
-    {
-      progress = false;
-      for(std::size_t c = 0; c < components.size(); ++c)
+    auto flag_edge = [&](std::size_t fl) { return C.face_edges[fl / 6][(fl % 6) / 2]; };
+    auto flag_of = [&](std::size_t t, std::size_t e, std::size_t v) {
+      for(std::size_t k = 0; k < 3; ++k)
+        if(C.face_edges[t][k] == e) return 6 * t + 2 * k + (C.face_vertices[t][k] == v ? 0 : 1);
+      return none;
+    };
+    std::vector<std::size_t> root(number_of_flags);
+    std::iota(root.begin(), root.end(), std::size_t(0));
+    auto find = [&](std::size_t x) { while(root[x] != x) x = root[x] = root[root[x]]; return x; };
+    auto unite = [&](std::size_t a, std::size_t b) {
+      a = find(a); b = find(b);
+      if(a != b) root[(std::max)(a, b)] = (std::min)(a, b);
+    };
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+      for(std::size_t k = 0; k < 3; ++k)
       {
-        if(owner[c] != none) continue;
-        std::size_t best = none;
-        for(std::size_t t : components[c])
-          for(std::size_t e : C.face_edges[t])
-          {
-            const std::size_t u = C.other_face(e, t);
-            if(u == none || face_basin_[u] != face_basin_[t]) continue;
-            const std::size_t o = owner[face_cell_[u]];
-            if(o != none) best = (std::min)(best, o);
-          }
-        if(best != none) { owner[c] = best; progress = true; }
+        const std::size_t base = 6 * t + 2 * k;
+        const std::size_t e = C.face_edges[t][k];
+        if(!dual_wall[e]) unite(base, base + 1);                      // across (mid e, centre t)
+        // across (v_k, centre t): flag (v_k, e_k, t) and (v_k, e_{k+1}, t), always open
+        unite(base, 6 * t + 2 * ((k + 1) % 3) + 1);
+        // across the half (v, mid e) of the mesh edge e, into the other face
+        const std::size_t u = C.other_face(e, t);
+        if(u != none && u > t && !primal_wall[e])
+          for(std::size_t j = 0; j < 2; ++j)
+            unite(base + j, flag_of(u, e, flag_vertex(base + j)));
       }
-    }
-    std::vector<std::size_t> new_id(components.size(), none);
-    for(std::size_t c = 0; c < components.size(); ++c)
+    // number the cells by their lowest flag; give faces to the majority cell
+    std::vector<std::size_t> cell_of_root(number_of_flags, none);
+    flag_cell_.assign(number_of_flags, none);
+    std::size_t cells = 0;
+    for(std::size_t fl = 0; fl < number_of_flags; ++fl)
     {
-      const std::size_t o = owner[c] == none ? c : owner[c];   // an isolated piece stays a cell
-      if(new_id[o] == none) { new_id[o] = cell_faces_.size(); cell_faces_.emplace_back(); }
-      new_id[c] = new_id[o];
+      const std::size_t r = find(fl);
+      if(cell_of_root[r] == none) cell_of_root[r] = cells++;
+      flag_cell_[fl] = cell_of_root[r];
     }
-    for(std::size_t c = 0; c < components.size(); ++c)
-      for(std::size_t t : components[c]) cell_faces_[new_id[c]].push_back(t);
-    for(std::size_t t = 0; t < C.number_of_faces(); ++t) face_cell_[t] = new_id[face_cell_[t]];
-    for(auto& faces : cell_faces_)
+    cell_faces_.assign(cells, {});
+    face_cell_.assign(C.number_of_faces(), none);
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t)
     {
-      std::sort(faces.begin(), faces.end());
-      cell_minimum_.push_back(component_minimum(faces));
+      std::size_t best = none, best_count = 0;
+      for(std::size_t a = 6 * t; a < 6 * t + 6; ++a)
+      {
+        std::size_t count = 0;
+        for(std::size_t b = 6 * t; b < 6 * t + 6; ++b) count += flag_cell_[a] == flag_cell_[b];
+        if(count > best_count || (count == best_count && flag_cell_[a] < best)) { best = flag_cell_[a]; best_count = count; }
+      }
+      face_cell_[t] = best;
+      cell_faces_[best].push_back(t);
     }
+    // each cell's maximum, minimum and saddles, read off its flags
+    cell_maximum_.assign(cells, none);
+    cell_minimum_.assign(cells, none);
+    cell_saddles_.assign(cells, {});
+    cell_is_quad_.assign(cells, 1);
+    for(std::size_t fl = 0; fl < number_of_flags; ++fl)
+    {
+      const std::size_t c = flag_cell_[fl];
+      const std::size_t mx = face_basin_[fl / 6], mn = vertex_basin_[flag_vertex(fl)];
+      if(cell_maximum_[c] == none) cell_maximum_[c] = mx;
+      if(cell_minimum_[c] == none) cell_minimum_[c] = mn;
+      if(cell_maximum_[c] != mx || cell_minimum_[c] != mn) cell_is_quad_[c] = 0;
+      const std::size_t e = flag_edge(fl);
+      if(G.is_critical_edge(e) && std::find(cell_saddles_[c].begin(), cell_saddles_[c].end(), e) == cell_saddles_[c].end())
+        cell_saddles_[c].push_back(e);
+    }
+    for(std::size_t c = 0; c < cells; ++c)
+      if(cell_saddles_[c].empty() || cell_saddles_[c].size() > 2) cell_is_quad_[c] = 0;
+  }
+
+  bool border_free() const
+  {
+    for(const auto& ef : complex_.edge_faces)
+      if(ef[1] == internal::no_cell) return false;
+    return true;
   }
 
   std::size_t count(Critical_point_type t, bool border) const
@@ -442,7 +457,9 @@ private:
   internal::Discrete_gradient gradient_;
   std::vector<std::size_t> minima_, saddles_, maxima_;
   std::vector<Separatrix> separatrices_;
-  std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, cell_minimum_;
+  std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, flag_cell_, cell_maximum_, cell_minimum_;
+  std::vector<std::vector<std::size_t>> cell_saddles_;
+  std::vector<unsigned char> cell_is_quad_;
   std::vector<std::vector<std::size_t>> cell_faces_;
   std::vector<Critical_point_type> type_;
   std::vector<Critical_point> critical_points_;
