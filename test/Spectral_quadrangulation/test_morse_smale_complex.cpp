@@ -289,3 +289,89 @@ BOOST_AUTO_TEST_CASE(random_fields_closed_meshes)
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(cancellation)
+
+namespace {
+
+void check_monotone(const std::vector<double>& cancelled)
+{
+  for(std::size_t k = 1; k < cancelled.size(); ++k) BOOST_TEST(cancelled[k - 1] <= cancelled[k]);
+}
+
+} // namespace
+
+// analytic fields plus noise: cancellation with a threshold far above the noise recovers the
+// counts of the clean field exactly
+BOOST_AUTO_TEST_CASE(noise_is_cancelled)
+{
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> noise(-1., 1.);
+  {
+    const int N = 28;
+    const double h = 2. / N;
+    const Mesh m = flat_torus(N, N, h);
+    Eigen::VectorXd f(m.number_of_vertices());
+    for(auto v : m.vertices())
+    {
+      const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
+      f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h) + 1e-3 * noise(rng);
+    }
+    MSC msc(m, f);
+    BOOST_TEST(msc.saddles().size() > 4u);            // the noise made spurious pairs
+    const std::vector<double> cancelled = msc.simplify(0.05);
+    check_monotone(cancelled);
+    BOOST_TEST(msc.check_invariants() == "");
+    BOOST_TEST(msc.maxima().size() == 2u);
+    BOOST_TEST(msc.minima().size() == 2u);
+    BOOST_TEST(msc.saddles().size() == 4u);
+    BOOST_TEST(msc.separatrices().size() == 16u);
+    BOOST_TEST(msc.number_of_cells() == 8u);
+  }
+  {
+    const Mesh m = unit_sphere(4);
+    Eigen::VectorXd f = sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); });
+    for(Eigen::Index i = 0; i < f.size(); ++i) f[i] += 1e-2 * noise(rng);
+    MSC msc(m, f);
+    BOOST_TEST(msc.saddles().size() > 6u);
+    check_monotone(msc.simplify(0.1));
+    BOOST_TEST(msc.check_invariants() == "");
+    BOOST_TEST(msc.maxima().size() == 4u);
+    BOOST_TEST(msc.minima().size() == 4u);
+    BOOST_TEST(msc.saddles().size() == 6u);
+    BOOST_TEST(msc.number_of_cells() == 12u);
+  }
+}
+
+// cancellation to a target number of saddles, with the invariants after every step
+BOOST_AUTO_TEST_CASE(target_saddle_count)
+{
+  std::mt19937 rng(41);
+  const Mesh elephant = read(CGAL::data_file_path("meshes/elephant.off"));
+  for(const Mesh* m : {&elephant})
+    for(int trial = 0; trial < 10; ++trial)
+    {
+      MSC msc(*m, random_field(*m, rng, 12));
+      const std::size_t start = msc.saddles().size();
+      const std::size_t target = start / 2;
+      const std::vector<double> cancelled = msc.simplify(1.0, target);
+      check_monotone(cancelled);
+      BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
+      BOOST_TEST(msc.saddles().size() == start - cancelled.size());
+      BOOST_TEST(msc.saddles().size() >= target);
+      BOOST_TEST(msc.number_of_cells() == 2 * msc.saddles().size());
+    }
+  // step by step on a small sphere: the invariants hold after each cancellation
+  const Mesh m = unit_sphere(2);
+  MSC msc(m, random_field(m, rng, 8));
+  while(msc.saddles().size() > 0)
+  {
+    const std::size_t before = msc.saddles().size();
+    const std::vector<double> c = msc.simplify(1.0, before - 1);
+    if(c.empty()) break;                              // no legal cancellation left
+    BOOST_TEST(msc.saddles().size() == before - 1);
+    BOOST_TEST(msc.check_invariants() == "");
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()

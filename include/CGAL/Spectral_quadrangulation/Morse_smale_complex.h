@@ -29,8 +29,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <numeric>
 #include <ostream>
+#include <queue>
+#include <tuple>
 #include <string>
 #include <vector>
 
@@ -216,7 +219,8 @@ public:
     {
       for(std::size_t fc : cell_faces_[c])
         if(face_cell_[fc] != c) return "face " + std::to_string(fc) + " is listed in two cells";
-      if(!cell_is_quad_[c] && border_free())   // cells along a border are not quads (to come)
+      // cells along a border are not quads (to come); without saddles the one cell has none
+      if(!cell_is_quad_[c] && border_free() && !saddles_.empty())
         return "cell " + std::to_string(c) + " is not a quad (" + std::to_string(cell_saddles_[c].size()) +
                " saddles, or several extrema of a kind)";
     }
@@ -266,44 +270,171 @@ private:
     }
   }
 
+  // The descending gradient path from vertex v (to a minimum) and the ascending one from face
+  // t (to a maximum face, or into the border: extremum no_cell).
+  Separatrix descending_path(std::size_t saddle, std::size_t v) const
+  {
+    Separatrix s{saddle, false, {v}, internal::no_cell};
+    while(!gradient_.is_critical_vertex(s.cells.back()))
+      s.cells.push_back(complex_.other_vertex(gradient_.vertex_edge[s.cells.back()], s.cells.back()));
+    s.extremum = s.cells.back();
+    return s;
+  }
+
+  Separatrix ascending_path(std::size_t saddle, std::size_t t) const
+  {
+    Separatrix s{saddle, true, {t}, internal::no_cell};
+    while(true)
+    {
+      const std::size_t u = s.cells.back();
+      if(gradient_.is_critical_face(u)) { s.extremum = u; break; }
+      const std::size_t next = complex_.other_face(gradient_.face_edge[u], u);
+      if(next == internal::no_cell) break;      // the path runs into the border
+      s.cells.push_back(next);
+    }
+    return s;
+  }
+
   void trace_separatrices()
   {
     const internal::Discrete_gradient& G = gradient_;
     const internal::Triangle_complex& C = complex_;
+    minima_.clear();
+    saddles_.clear();
+    maxima_.clear();
+    separatrices_.clear();
     for(std::size_t v = 0; v < C.number_of_vertices(); ++v)
       if(G.is_critical_vertex(v)) minima_.push_back(v);
     for(std::size_t e = 0; e < C.number_of_edges(); ++e)
       if(G.is_critical_edge(e)) saddles_.push_back(e);
     for(std::size_t fc = 0; fc < C.number_of_faces(); ++fc)
       if(G.is_critical_face(fc)) maxima_.push_back(fc);
-
     for(std::size_t e : saddles_)
     {
-      for(std::size_t v : C.edge_vertices[e])        // down along vertex–edge pairs
-      {
-        Separatrix s{e, false, {v}, internal::no_cell};
-        while(!G.is_critical_vertex(s.cells.back()))
-          s.cells.push_back(C.other_vertex(G.vertex_edge[s.cells.back()], s.cells.back()));
-        s.extremum = s.cells.back();
-        separatrices_.push_back(std::move(s));
-      }
-      for(std::size_t fc : C.edge_faces[e])          // up across edge–face pairs
-      {
-        if(fc == internal::no_cell) continue;
-        Separatrix s{e, true, {fc}, internal::no_cell};
-        while(true)
-        {
-          const std::size_t t = s.cells.back();
-          if(G.is_critical_face(t)) { s.extremum = t; break; }
-          const std::size_t next = C.other_face(G.face_edge[t], t);
-          if(next == internal::no_cell) break;      // the path runs into the border
-          s.cells.push_back(next);
-        }
-        separatrices_.push_back(std::move(s));
-      }
+      for(std::size_t v : C.edge_vertices[e]) separatrices_.push_back(descending_path(e, v));
+      for(std::size_t fc : C.edge_faces[e])
+        if(fc != internal::no_cell) separatrices_.push_back(ascending_path(e, fc));
     }
   }
 
+  // Field values of the nodes: a cell takes the value of its highest vertex.
+  double vertex_value(std::size_t v) const { return f_[static_cast<Eigen::Index>(v)]; }
+  double saddle_value(std::size_t e) const
+  { return (std::max)(vertex_value(complex_.edge_vertices[e][0]), vertex_value(complex_.edge_vertices[e][1])); }
+  double maximum_value(std::size_t t) const
+  {
+    const auto& fv = complex_.face_vertices[t];
+    return (std::max)({vertex_value(fv[0]), vertex_value(fv[1]), vertex_value(fv[2])});
+  }
+
+  // The legal cancellation of saddle e with an extremum of its `ascending` side of least
+  // persistence: the extremum is joined to e by exactly one separatrix. False if none is legal.
+  bool cancellation_candidate(std::size_t e, bool ascending, double& persistence, Separatrix& path) const
+  {
+    std::vector<Separatrix> paths;
+    if(ascending)
+    {
+      for(std::size_t fc : complex_.edge_faces[e])
+        if(fc != internal::no_cell) paths.push_back(ascending_path(e, fc));
+    }
+    else
+      for(std::size_t v : complex_.edge_vertices[e]) paths.push_back(descending_path(e, v));
+    bool found = false;
+    for(std::size_t k = 0; k < paths.size(); ++k)
+    {
+      const Separatrix& sp = paths[k];
+      if(sp.extremum == internal::no_cell) continue;
+      std::size_t joining = 0;
+      for(const Separatrix& other : paths) joining += (other.extremum == sp.extremum);
+      if(joining != 1) continue;   // joined twice: cancelling would make a loop
+      const double p = ascending ? maximum_value(sp.extremum) - saddle_value(e) : saddle_value(e) - vertex_value(sp.extremum);
+      if(!found || p < persistence || (p == persistence && sp.extremum < path.extremum))
+      {
+        persistence = p;
+        path = sp;
+        found = true;
+      }
+    }
+    return found;
+  }
+
+  // Cancels by reversing the unique gradient path between the saddle and the extremum.
+  void reverse_path(const Separatrix& sp)
+  {
+    internal::Discrete_gradient& G = gradient_;
+    const internal::Triangle_complex& C = complex_;
+    if(sp.ascending)
+    {
+      // σ, t0, e(t0), t1, e(t1), ..., t_k = maximum  →  (σ, t0), (e(t0), t1), ..., (e(t_{k-1}), t_k)
+      std::size_t edge_to_pair = sp.saddle;
+      for(std::size_t t : sp.cells)
+      {
+        const std::size_t next_edge = G.face_edge[t];   // no_cell at the maximum
+        G.face_edge[t] = edge_to_pair;
+        G.edge_face[edge_to_pair] = t;
+        edge_to_pair = next_edge;
+      }
+    }
+    else
+    {
+      // σ, v0, e(v0), v1, ..., v_k = minimum  →  (v0, σ), (v1, e(v0)), ..., (v_k, e(v_{k-1}))
+      std::size_t edge_to_pair = sp.saddle;
+      for(std::size_t v : sp.cells)
+      {
+        const std::size_t next_edge = G.vertex_edge[v];
+        G.vertex_edge[v] = edge_to_pair;
+        G.edge_vertex[edge_to_pair] = v;
+        edge_to_pair = next_edge;
+      }
+    }
+    (void)C;
+  }
+
+public:
+  /// Persistence simplification: legal saddle–extremum cancellations in increasing order of
+  /// persistence |f(saddle) − f(extremum)|, while the persistence is below
+  /// `persistence_threshold` × (max f − min f) and there are more than `target_saddles`
+  /// saddles. Cells and separatrices are rebuilt; returns the cancelled persistences, in the
+  /// (non-decreasing) order of cancellation.
+  std::vector<double> simplify(double persistence_threshold, std::size_t target_saddles = 0)
+  {
+    if(!(persistence_threshold >= 0) || !std::isfinite(persistence_threshold))
+      internal::throw_invalid_input("the persistence threshold must be finite and non-negative");
+    const double range = f_.size() ? f_.maxCoeff() - f_.minCoeff() : 0.;
+    const double limit = persistence_threshold * range;
+    // a lazy queue: a saddle's entry is a lower bound of its current persistence (cancelling a
+    // pair only moves the other saddles' extrema further away), so stale entries are re-pushed
+    typedef std::tuple<double, std::size_t, bool> Entry;   // persistence, saddle, ascending
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+    for(std::size_t e : saddles_)
+      for(bool asc : {true, false})
+      {
+        double p;
+        Separatrix sp;
+        if(cancellation_candidate(e, asc, p, sp)) queue.emplace(p, e, asc);
+      }
+    std::vector<double> cancelled;
+    std::size_t saddles = saddles_.size();
+    while(!queue.empty() && saddles > target_saddles)
+    {
+      const auto [p0, e, asc] = queue.top();
+      queue.pop();
+      if(p0 > limit) break;
+      if(!gradient_.is_critical_edge(e)) continue;        // already cancelled
+      double p;
+      Separatrix sp;
+      if(!cancellation_candidate(e, asc, p, sp)) continue;
+      if(p > p0) { queue.emplace(p, e, asc); continue; }  // stale: its extremum moved away
+      reverse_path(sp);
+      cancelled.push_back(p);
+      --saddles;
+    }
+    trace_separatrices();
+    build_cells();
+    return cancelled;
+  }
+
+private:
   // Basins by the gradient forests, then cells = connected face sets of equal (maximum, minimum).
   void build_cells()
   {
