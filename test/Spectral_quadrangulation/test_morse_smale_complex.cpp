@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <string>
 
@@ -371,6 +372,100 @@ BOOST_AUTO_TEST_CASE(target_saddle_count)
     if(c.empty()) break;                              // no legal cancellation left
     BOOST_TEST(msc.saddles().size() == before - 1);
     BOOST_TEST(msc.check_invariants() == "");
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(quasi_dual)
+
+namespace {
+
+// node valences of the quasi-dual graph: one edge per cell
+std::map<std::pair<bool, std::size_t>, std::size_t> valences(const MSC& msc)
+{
+  std::map<std::pair<bool, std::size_t>, std::size_t> v;
+  for(std::size_t c = 0; c < msc.number_of_cells(); ++c)
+  {
+    ++v[{true, msc.cell_maximum(c)}];
+    ++v[{false, msc.cell_minimum(c)}];
+  }
+  return v;
+}
+
+void check_patches(const MSC& msc, const Mesh& m)
+{
+  std::size_t faces = 0;
+  for(std::size_t k = 0; k < msc.number_of_quasi_dual_quads(); ++k)
+  {
+    BOOST_TEST(!msc.quasi_dual_faces(k).empty());
+    faces += msc.quasi_dual_faces(k).size();
+    for(std::size_t t : msc.quasi_dual_faces(k)) BOOST_TEST(msc.quasi_dual_quad(t) == k);
+  }
+  BOOST_TEST(faces == m.number_of_faces());
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_CASE(flat_torus_four_quads)
+{
+  const int N = 20;
+  const double h = 2. / N;
+  const Mesh m = flat_torus(N, N, h);
+  Eigen::VectorXd f(m.number_of_vertices());
+  for(auto v : m.vertices())
+  {
+    const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
+    f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h);
+  }
+  const MSC msc(m, f);
+  BOOST_TEST(msc.check_invariants() == "");
+  BOOST_TEST(msc.number_of_quasi_dual_quads() == 4u);
+  const auto val = valences(msc);
+  BOOST_TEST(val.size() == 4u);
+  for(const auto& kv : val) BOOST_TEST(kv.second == 4u);
+  check_patches(msc, m);
+}
+
+BOOST_AUTO_TEST_CASE(sphere_cube_and_pillow)
+{
+  const Mesh m = unit_sphere(4);
+  const MSC xyz(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  BOOST_TEST(xyz.check_invariants() == "");
+  BOOST_TEST(xyz.number_of_quasi_dual_quads() == 6u);   // a cube: 8 nodes of valence 3, 12 edges, 6 quads
+  const auto val = valences(xyz);
+  BOOST_TEST(val.size() == 8u);
+  for(const auto& kv : val) BOOST_TEST(kv.second == 3u);
+  BOOST_TEST(xyz.number_of_cells() == 12u);
+  check_patches(xyz, m);
+  for(std::size_t k = 0; k < 6; ++k)                   // a cube's faces have 4 distinct corners
+  {
+    const auto& q = xyz.quasi_dual_corners(k);
+    BOOST_TEST((q[0] != q[2] && q[1] != q[3]));
+  }
+  const MSC pillow(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.x() - q.y() * q.y(); }));
+  BOOST_TEST(pillow.check_invariants() == "");
+  BOOST_TEST(pillow.number_of_quasi_dual_quads() == 2u);  // two quads on the same 4 nodes
+  BOOST_TEST(valences(pillow).size() == 4u);
+  check_patches(pillow, m);
+}
+
+BOOST_AUTO_TEST_CASE(random_fields)
+{
+  std::mt19937 rng(77);
+  for(const char* name : {"elephant", "knot1"})
+  {
+    const Mesh m = read(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
+    for(int trial = 0; trial < 20; ++trial)
+    {
+      MSC msc(m, random_field(m, rng, 10));
+      msc.simplify(0.02);
+      BOOST_TEST(msc.check_invariants() == "", name << " trial " << trial);
+      BOOST_TEST(msc.number_of_quasi_dual_quads() == msc.saddles().size());
+      std::size_t faces = 0;
+      for(std::size_t k = 0; k < msc.number_of_quasi_dual_quads(); ++k) faces += msc.quasi_dual_faces(k).size();
+      BOOST_TEST(faces == m.number_of_faces());
+    }
   }
 }
 

@@ -27,6 +27,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -122,6 +123,7 @@ public:
     gradient_ = internal::process_lower_stars(complex_, rank_);
     trace_separatrices();
     build_cells();
+    build_quasi_dual();
   }
 
   /// The field, the order and the rings the complex was built on.
@@ -160,6 +162,17 @@ public:
   std::size_t cell_minimum(std::size_t c) const { return cell_minimum_[c]; }
   /// The saddles (edges) on the border of cell c: two, or one met twice.
   const std::vector<std::size_t>& cell_saddles(std::size_t c) const { return cell_saddles_[c]; }
+
+  /// The quasi-dual complex (Dong et al. 2006; Huang et al. 2008 §3.4, §4): nodes = extrema,
+  /// one quad per saddle, one edge per cell (the max–min diagonal). Quad k belongs to saddle
+  /// `saddles()[k]`; its corners, in cyclic order, are a maximum face, a minimum vertex, a
+  /// maximum face, a minimum vertex (a corner repeats when a saddle meets an extremum twice).
+  std::size_t number_of_quasi_dual_quads() const { return quasi_dual_corners_.size(); }
+  const std::array<std::size_t, 4>& quasi_dual_corners(std::size_t k) const { return quasi_dual_corners_[k]; }
+  /// The quasi-dual quad holding face f: each cell is split between its two saddles by graph
+  /// distance, so the diagonals are the borders of these face sets (mesh edge paths).
+  std::size_t quasi_dual_quad(std::size_t f) const { return face_quad_[f]; }
+  const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { return quad_faces_[k]; }
 
   /// V − E + F of the mesh.
   long euler_characteristic() const { return euler_characteristic_; }
@@ -224,6 +237,18 @@ public:
         return "cell " + std::to_string(c) + " is not a quad (" + std::to_string(cell_saddles_[c].size()) +
                " saddles, or several extrema of a kind)";
     }
+    // quasi-dual: corners alternate maximum / minimum; V' − E' + F' = χ on a closed mesh
+    for(std::size_t k = 0; k < quasi_dual_corners_.size(); ++k)
+    {
+      const auto& q = quasi_dual_corners_[k];
+      if(border_free() && !(gradient_.is_critical_face(q[0]) && gradient_.is_critical_vertex(q[1]) &&
+                            gradient_.is_critical_face(q[2]) && gradient_.is_critical_vertex(q[3])))
+        return "quasi-dual quad " + std::to_string(k) + " does not alternate maxima and minima";
+    }
+    if(border_free() && !saddles_.empty() &&
+       static_cast<long>(minima_.size() + maxima_.size()) - static_cast<long>(cell_faces_.size()) +
+           static_cast<long>(quasi_dual_corners_.size()) != euler_characteristic_)
+      return "the quasi-dual complex does not have the Euler characteristic of the mesh";
     if(!saddles_.empty() && border_free() && cell_faces_.size() != 2 * saddles_.size())
         return std::to_string(cell_faces_.size()) + " cells for " + std::to_string(saddles_.size()) + " saddles";
     return std::string();
@@ -431,6 +456,7 @@ public:
     }
     trace_separatrices();
     build_cells();
+    build_quasi_dual();
     return cancelled;
   }
 
@@ -566,6 +592,57 @@ private:
       if(cell_saddles_[c].empty() || cell_saddles_[c].size() > 2) cell_is_quad_[c] = 0;
   }
 
+  // Quasi-dual quads from the four flags at each saddle edge's midpoint, and the face sets:
+  // every cell split between its saddles by a multi-source breadth-first search over its faces.
+  void build_quasi_dual()
+  {
+    const internal::Triangle_complex& C = complex_;
+    const std::size_t none = internal::no_cell;
+    quasi_dual_corners_.clear();
+    std::vector<std::size_t> saddle_index(C.number_of_edges(), none);
+    for(std::size_t k = 0; k < saddles_.size(); ++k)
+    {
+      const std::size_t e = saddles_[k];
+      saddle_index[e] = k;
+      const std::size_t a = C.edge_vertices[e][0], b = C.edge_vertices[e][1];
+      const std::size_t t0 = C.edge_faces[e][0], t1 = C.edge_faces[e][1];
+      const std::size_t M0 = face_basin_[t0], M1 = t1 == none ? none : face_basin_[t1];
+      quasi_dual_corners_.push_back({M0, vertex_basin_[a], M1, vertex_basin_[b]});
+    }
+    // breadth-first from the faces at each saddle's endpoints, never leaving a cell
+    face_quad_.assign(C.number_of_faces(), none);
+    std::vector<std::size_t> queue;
+    for(std::size_t k = 0; k < saddles_.size(); ++k)
+      for(std::size_t v : C.edge_vertices[saddles_[k]])
+        for(std::size_t t : C.vertex_faces[v])
+        {
+          const auto& own = cell_saddles_[face_cell_[t]];
+          if(face_quad_[t] == none && std::find(own.begin(), own.end(), saddles_[k]) != own.end())
+          {
+            face_quad_[t] = k;
+            queue.push_back(t);
+          }
+        }
+    for(std::size_t head = 0; head < queue.size(); ++head)
+    {
+      const std::size_t t = queue[head];
+      for(std::size_t e : C.face_edges[t])
+      {
+        const std::size_t u = C.other_face(e, t);
+        if(u == none || face_quad_[u] != none || face_cell_[u] != face_cell_[t]) continue;
+        face_quad_[u] = face_quad_[t];
+        queue.push_back(u);
+      }
+    }
+    // faces a search did not reach (a cell cut off from its saddles' endpoints): its first saddle
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+      if(face_quad_[t] == none && !cell_saddles_[face_cell_[t]].empty())
+        face_quad_[t] = saddle_index[cell_saddles_[face_cell_[t]].front()];
+    quad_faces_.assign(saddles_.size(), {});
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+      if(face_quad_[t] != none) quad_faces_[face_quad_[t]].push_back(t);
+  }
+
   bool border_free() const
   {
     for(const auto& ef : complex_.edge_faces)
@@ -590,6 +667,9 @@ private:
   std::vector<Separatrix> separatrices_;
   std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, flag_cell_, cell_maximum_, cell_minimum_;
   std::vector<std::vector<std::size_t>> cell_saddles_;
+  std::vector<std::array<std::size_t, 4>> quasi_dual_corners_;
+  std::vector<std::size_t> face_quad_;
+  std::vector<std::vector<std::size_t>> quad_faces_;
   std::vector<unsigned char> cell_is_quad_;
   std::vector<std::vector<std::size_t>> cell_faces_;
   std::vector<Critical_point_type> type_;
