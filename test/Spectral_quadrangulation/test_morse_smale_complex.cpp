@@ -5,6 +5,7 @@
 #include "test_meshes.h"
 
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/write_complex.h>
 
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <map>
 #include <random>
+#include <sstream>
 #include <string>
 
 namespace SQ = CGAL::Spectral_quadrangulation;
@@ -470,3 +472,38 @@ BOOST_AUTO_TEST_CASE(random_fields)
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(obj_export)
+{
+  const Mesh m = unit_sphere(3);
+  const MSC msc(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  std::stringstream ss;
+  BOOST_TEST_REQUIRE(SQ::write_complex_OBJ(ss, m, m.points(), msc));
+  std::map<std::string, std::size_t> per_group;
+  std::size_t vertices = 0, bad_index = 0;
+  const std::size_t total_vertices = m.number_of_vertices() + m.number_of_edges() + m.number_of_faces();
+  std::string line, group;
+  while(std::getline(ss, line))
+  {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if(tag == "v") ++vertices;
+    else if(tag == "g") ls >> group;
+    else if(tag == "p" || tag == "l" || tag == "f")
+    {
+      ++per_group[group.substr(0, group.find('_'))];
+      std::size_t id;
+      while(ls >> id) bad_index += (id < 1 || id > total_vertices);
+    }
+  }
+  BOOST_TEST(vertices == total_vertices);
+  BOOST_TEST(bad_index == 0u);
+  BOOST_TEST(per_group["minima"] == 4u);
+  BOOST_TEST(per_group["maxima"] == 4u);
+  BOOST_TEST(per_group["saddles"] == 6u);
+  BOOST_TEST(per_group["descending"] == 12u);
+  BOOST_TEST(per_group["ascending"] == 12u);
+  BOOST_TEST(per_group["cell"] == m.number_of_faces());   // every face once in the cells
+  BOOST_TEST(per_group["quad"] == m.number_of_faces());   // and once in the quasi-dual quads
+}
