@@ -1,11 +1,14 @@
-// One JSON line per mesh: sizes, seconds for stage 1 (operators) and for a band of 16
-// eigenpairs near the eigenvalue predicted for P = n/25 patches, peak memory.
+// One JSON line per mesh: sizes, seconds for stage 1 (operators), for a band of 16 eigenpairs
+// near the eigenvalue predicted for P = n/25 patches, and for the Morse–Smale complex of the
+// band's eigenfunction nearest that eigenvalue (gradient, separatrices, cells, quasi-dual, then
+// cancellation at 1 % persistence); peak memory.
 // usage: benchmark_spectral_quadrangulation mesh1 [mesh2 ...]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 
 #include <sys/resource.h>
@@ -54,6 +57,14 @@ int main(int argc, char** argv)
       SQ::Default_eigen_solver_traits es;
       const SQ::Eigen_band band = SQ::eigenpairs_near(ops.K, ops.mass_matrix(), 16, sigma, es);
       auto t2 = std::chrono::steady_clock::now();
+      Eigen::Index nearest = 0;
+      for(Eigen::Index i = 1; i < band.values.size(); ++i)
+        if(std::abs(band.values[i] - sigma) < std::abs(band.values[nearest] - sigma)) nearest = i;
+      SQ::Morse_smale_complex<Mesh> msc(mesh, band.vectors.col(nearest));
+      auto t3 = std::chrono::steady_clock::now();
+      const std::size_t raw_saddles = msc.saddles().size();
+      msc.simplify(0.01);
+      auto t4 = std::chrono::steady_clock::now();
       std::cout << "{\"mesh\":\"" << file << "\",\"vertices\":" << mesh.number_of_vertices()
                 << ",\"faces\":" << mesh.number_of_faces() << ",\"patches\":" << patches
                 << ",\"shift\":" << sigma << ",\"band_min\":" << band.values[0]
@@ -63,6 +74,10 @@ int main(int argc, char** argv)
                 << ",\"regularized_fits\":" << ops.number_of_regularized_fits
                 << ",\"seconds_operators\":" << std::chrono::duration<double>(t1 - t0).count()
                 << ",\"seconds_band\":" << std::chrono::duration<double>(t2 - t1).count()
+                << ",\"saddles_raw\":" << raw_saddles << ",\"saddles\":" << msc.saddles().size()
+                << ",\"quasi_dual_quads\":" << msc.number_of_quasi_dual_quads()
+                << ",\"seconds_complex\":" << std::chrono::duration<double>(t3 - t2).count()
+                << ",\"seconds_cancellation\":" << std::chrono::duration<double>(t4 - t3).count()
                 << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
     }
     catch(const std::exception& e)

@@ -1,14 +1,19 @@
 // Loads a triangle mesh (default: CGAL's elephant), builds the discrete operators of stage 1 and
 // prints their figures and two bands of the spectrum K φ = μ D φ: the lowest eigenvalues and the
-// band near the eigenvalue that a layout of n/25 patches would use.
+// band near the eigenvalue that a layout of n/25 patches would use; then the Morse–Smale
+// complex of one eigenfunction of that band, simplified, and its quasi-dual complex.
 //
-// usage: mesh_spectrum [mesh-file] [number-of-patches]
+// usage: mesh_spectrum [mesh-file] [number-of-patches] [complex.obj]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
 
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
+#include <CGAL/Spectral_quadrangulation/write_complex.h>
+
+#include <fstream>
 
 #include <chrono>
 #include <cmath>
@@ -68,6 +73,31 @@ int main(int argc, char** argv)
               << "band of 16 mu   ";
     for(Eigen::Index i = 0; i < band.values.size(); ++i) std::cout << band.values[i] << " ";
     std::cout << "\nband (s)        " << std::chrono::duration<double>(t3 - t2).count() << "\n";
+
+    // the complex of the band's eigenfunction nearest the shift, with its noise cancelled
+    Eigen::Index nearest = 0;
+    for(Eigen::Index i = 1; i < band.values.size(); ++i)
+      if(std::abs(band.values[i] - sigma) < std::abs(band.values[nearest] - sigma)) nearest = i;
+    SQ::Morse_smale_complex<Mesh> msc(mesh, band.vectors.col(nearest));
+    const std::size_t raw = msc.saddles().size();
+    msc.simplify(0.01);
+    auto t4 = std::chrono::steady_clock::now();
+    const std::string invariants = msc.check_invariants();
+    std::cout << "complex of mu   " << band.values[nearest] << ": " << raw << " saddles, " << msc.saddles().size()
+              << " after cancellation; " << msc.maxima().size() << " maxima, " << msc.minima().size() << " minima, "
+              << msc.number_of_cells() << " cells, " << msc.number_of_quasi_dual_quads() << " quasi-dual quads\n"
+              << "invariants      " << (invariants.empty() ? "hold" : invariants) << "\n"
+              << "complex (s)     " << std::chrono::duration<double>(t4 - t3).count() << "\n";
+    if(argc > 3)
+    {
+      std::ofstream out(argv[3]);
+      if(!SQ::write_complex_OBJ(out, mesh, mesh.points(), msc))
+      {
+        std::cerr << "error: cannot write " << argv[3] << "\n";
+        return 1;
+      }
+      std::cout << "wrote           " << argv[3] << "\n";
+    }
   }
   catch(const SQ::Invalid_input& e)
   {
