@@ -1,5 +1,9 @@
-// Stage 4: the Morse–Smale complex of analytic and random fields (critical points so far).
+// Stage 4: the Morse–Smale complex: critical points, gradient, separatrices, cells, cancellation,
+// quasi-dual complex and export, on analytic and random fields.
 #define BOOST_TEST_MODULE morse_smale_complex
+// every invariant is checked after each operation, and after every single cancellation
+#define CGAL_SQ_CHECK_INVARIANTS
+#define CGAL_SQ_CHECK_EVERY_STEP
 #include <boost/test/unit_test.hpp>
 
 #include "test_meshes.h"

@@ -5,6 +5,9 @@
 // complex of a scalar field given at the vertices of a triangle mesh. This header reads only
 // the mesh connectivity and the field, so the stage is proven on analytic fields alone.
 //
+// Debug builds check every invariant after each operation (define CGAL_SQ_CHECK_INVARIANTS to
+// do so in release builds, CGAL_SQ_CHECK_EVERY_STEP to check after every single cancellation).
+//
 // Present state: the strict total order; the classification of piecewise-linear critical
 // points (interior and border, saddles with multiplicity); a discrete gradient whose critical
 // cells are the nodes (minima = vertices, saddles = edges, maxima = faces); separatrices as
@@ -124,6 +127,7 @@ public:
     trace_separatrices();
     build_cells();
     build_quasi_dual();
+    check_in_debug("construction");
   }
 
   /// The field, the order and the rings the complex was built on.
@@ -453,10 +457,17 @@ public:
       reverse_path(sp);
       cancelled.push_back(p);
       --saddles;
+#ifdef CGAL_SQ_CHECK_EVERY_STEP
+      trace_separatrices();
+      build_cells();
+      build_quasi_dual();
+      check_in_debug("a cancellation");
+#endif
     }
     trace_separatrices();
     build_cells();
     build_quasi_dual();
+    check_in_debug("simplification");
     return cancelled;
   }
 
@@ -641,6 +652,19 @@ private:
     quad_faces_.assign(saddles_.size(), {});
     for(std::size_t t = 0; t < C.number_of_faces(); ++t)
       if(face_quad_[t] != none) quad_faces_[face_quad_[t]].push_back(t);
+  }
+
+  // Debug builds (or CGAL_SQ_CHECK_INVARIANTS) check every invariant after each operation.
+  void check_in_debug(const char* after) const
+  {
+#if !defined(NDEBUG) || defined(CGAL_SQ_CHECK_INVARIANTS)
+    const std::string violation = check_invariants();
+    if(!violation.empty())
+      throw Quadrangulation_failure(std::string("Spectral_quadrangulation: Morse-Smale invariant broken after ") +
+                                    after + ": " + violation);
+#else
+    (void)after;
+#endif
   }
 
   bool border_free() const
