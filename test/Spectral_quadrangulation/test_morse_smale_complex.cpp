@@ -511,3 +511,50 @@ BOOST_AUTO_TEST_CASE(obj_export)
   BOOST_TEST(per_group["cell"] == m.number_of_faces());   // every face once in the cells
   BOOST_TEST(per_group["quad"] == m.number_of_faces());   // and once in the quasi-dual quads
 }
+
+BOOST_AUTO_TEST_SUITE(border)
+
+// The Neumann eigenfunction cos πx cos πy of the unit square: the complex is that of the doubled
+// square, cut in two. Corner maxima become interior maximum faces with a border saddle each.
+BOOST_AUTO_TEST_CASE(neumann_square)
+{
+  const Mesh m = planar_grid(24, 24);
+  MSC msc(m, sample(m, [](const Point& p) { return std::cos(CGAL_PI * p.x()) * std::cos(CGAL_PI * p.y()) + 0.01 * p.x(); }));
+  msc.simplify(0.02);
+  BOOST_TEST(msc.check_invariants() == "");
+  std::size_t border_saddles = 0;
+  for(std::size_t e : msc.saddles()) border_saddles += (msc.triangle_complex().edge_faces[e][1] == SQ::internal::no_cell);
+  BOOST_TEST(msc.saddles().size() - border_saddles == 1u);   // the centre
+  BOOST_TEST(border_saddles == 2u);                          // beside the two corner maxima
+  BOOST_TEST(msc.maxima().size() == 2u);
+  BOOST_TEST(msc.minima().size() == 2u);                     // the two other corners
+  BOOST_TEST(msc.number_of_cells() == 4u);
+  BOOST_TEST(msc.number_of_quasi_dual_quads() == 3u);        // one quad and two halves along the border
+  // the border is made of descending separatrices: every border edge is paired with a border
+  // vertex or is a border saddle, never with a face
+  const auto& C = msc.triangle_complex();
+  for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+    if(C.edge_faces[e][1] == SQ::internal::no_cell) BOOST_TEST(msc.gradient().edge_face[e] == SQ::internal::no_cell);
+  // ascending separatrices never run into the border
+  for(const SQ::Separatrix& sp : msc.separatrices()) BOOST_TEST(sp.extremum != SQ::internal::no_cell);
+}
+
+BOOST_AUTO_TEST_CASE(random_fields_with_border)
+{
+  std::mt19937 rng(91);
+  std::vector<Mesh> meshes;
+  meshes.push_back(read(CGAL::data_file_path("meshes/mech-holes-shark.off")));
+  meshes.push_back(planar_grid(20, 14, 1.4, 1.));
+  meshes.push_back(irregular_planar_mesh(16, 12, 4, 400, 4));
+  for(const Mesh& m : meshes)
+    for(int trial = 0; trial < 20; ++trial)
+    {
+      MSC msc(m, random_field(m, rng, 8));
+      BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
+      msc.simplify(0.05);
+      BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
+      for(const SQ::Separatrix& sp : msc.separatrices()) BOOST_TEST(sp.extremum != SQ::internal::no_cell);
+    }
+}
+
+BOOST_AUTO_TEST_SUITE_END()

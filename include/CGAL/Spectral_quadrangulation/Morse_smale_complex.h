@@ -8,13 +8,15 @@
 // Debug builds check every invariant after each operation (define CGAL_SQ_CHECK_INVARIANTS to
 // do so in release builds, CGAL_SQ_CHECK_EVERY_STEP to check after every single cancellation).
 //
-// Present state: the strict total order; the classification of piecewise-linear critical
+// What it holds: the strict total order; the classification of piecewise-linear critical
 // points (interior and border, saddles with multiplicity); a discrete gradient whose critical
-// cells are the nodes (minima = vertices, saddles = edges, maxima = faces); separatrices as
-// gradient paths, which cannot cross by construction; basins; cells, exact on the barycentric
-// subdivision and given to the mesh faces by majority. On a closed mesh every cell is a quad
-// (one maximum, one minimum, two saddles) and there are 2·#saddles of them. To come: cells along
-// a border, multi-saddle unfolding in the cells, cancellation, the quasi-dual complex, export.
+// cells are the nodes (minima = vertices, saddles = edges, maxima = faces; a k-fold PL saddle
+// gives k critical edges, so multi-saddles come unfolded); separatrices as gradient paths, which
+// cannot cross by construction; cells, exact on the barycentric subdivision and given to the
+// mesh faces by majority, every cell a quad; persistence cancellation; the quasi-dual complex.
+// On a mesh with border everything is the half of a mirror-symmetric complex of the doubled
+// surface (the Neumann view): the border consists of descending separatrices.
+// Not yet: anti-cancellation of high-valence extrema.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 #define CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 
@@ -231,30 +233,40 @@ public:
         if(descending_edge[G.face_edge[s.cells[k]]])
           return "an ascending separatrix of saddle edge " + std::to_string(s.saddle) + " crosses a descending one";
     }
-    // cells: each face in exactly one; each cell a quad (one maximum, one minimum, two saddles)
+    // cells: each face in exactly one; each cell a quad (one maximum, one minimum, two saddles,
+    // sides along the border included); without saddles the one cell has none
     for(std::size_t c = 0; c < cell_faces_.size(); ++c)
     {
       for(std::size_t fc : cell_faces_[c])
         if(face_cell_[fc] != c) return "face " + std::to_string(fc) + " is listed in two cells";
-      // cells along a border are not quads (to come); without saddles the one cell has none
-      if(!cell_is_quad_[c] && border_free() && !saddles_.empty())
+      if(!cell_is_quad_[c] && !saddles_.empty())
         return "cell " + std::to_string(c) + " is not a quad (" + std::to_string(cell_saddles_[c].size()) +
                " saddles, or several extrema of a kind)";
     }
-    // quasi-dual: corners alternate maximum / minimum; V' − E' + F' = χ on a closed mesh
+    // counts on the doubled surface D (χ(D) = 2χ): interior critical cells count twice there,
+    // border minima and border saddles once; no maximum lies on the border
+    long min_border = 0, saddle_border = 0;
+    for(std::size_t v : minima_) min_border += is_border_vertex(v);
+    for(std::size_t e : saddles_) saddle_border += (complex_.edge_faces[e][1] == internal::no_cell);
+    const long min_in = static_cast<long>(minima_.size()) - min_border;
+    const long saddle_in = static_cast<long>(saddles_.size()) - saddle_border;
+    const long max_in = static_cast<long>(maxima_.size());
+    if(!saddles_.empty() && static_cast<long>(cell_faces_.size()) != 2 * saddle_in + saddle_border)
+      return std::to_string(cell_faces_.size()) + " cells for " + std::to_string(saddle_in) + " interior and " +
+             std::to_string(saddle_border) + " border saddles";
+    // quasi-dual: corners alternate maximum / minimum (a border saddle's quad is the half of a
+    // mirrored one: its second maximum is missing); V' − E' + F' = χ, on D
     for(std::size_t k = 0; k < quasi_dual_corners_.size(); ++k)
     {
       const auto& q = quasi_dual_corners_[k];
-      if(border_free() && !(gradient_.is_critical_face(q[0]) && gradient_.is_critical_vertex(q[1]) &&
-                            gradient_.is_critical_face(q[2]) && gradient_.is_critical_vertex(q[3])))
+      const bool border = complex_.edge_faces[saddles_[k]][1] == internal::no_cell;
+      if(!(gradient_.is_critical_face(q[0]) && gradient_.is_critical_vertex(q[1]) && gradient_.is_critical_vertex(q[3]) &&
+           (border ? q[2] == internal::no_cell : gradient_.is_critical_face(q[2]))))
         return "quasi-dual quad " + std::to_string(k) + " does not alternate maxima and minima";
     }
-    if(border_free() && !saddles_.empty() &&
-       static_cast<long>(minima_.size() + maxima_.size()) - static_cast<long>(cell_faces_.size()) +
-           static_cast<long>(quasi_dual_corners_.size()) != euler_characteristic_)
+    if(!saddles_.empty() && 2 * (min_in + max_in) + min_border - 2 * static_cast<long>(cell_faces_.size()) +
+                                2 * saddle_in + saddle_border != 2 * euler_characteristic_)
       return "the quasi-dual complex does not have the Euler characteristic of the mesh";
-    if(!saddles_.empty() && border_free() && cell_faces_.size() != 2 * saddles_.size())
-        return std::to_string(cell_faces_.size()) + " cells for " + std::to_string(saddles_.size()) + " saddles";
     return std::string();
   }
 
@@ -360,6 +372,11 @@ private:
   // persistence: the extremum is joined to e by exactly one separatrix. False if none is legal.
   bool cancellation_candidate(std::size_t e, bool ascending, double& persistence, Separatrix& path) const
   {
+    // On a border the cancellation must be one of the doubled surface: a border saddle has a
+    // mirror pair of ascending separatrices (no ascending cancellation), and an interior saddle
+    // cannot take a border minimum (its mirror image reaches the same one).
+    const bool border_saddle = complex_.edge_faces[e][1] == internal::no_cell;
+    if(ascending && border_saddle) return false;
     std::vector<Separatrix> paths;
     if(ascending)
     {
@@ -376,6 +393,7 @@ private:
       std::size_t joining = 0;
       for(const Separatrix& other : paths) joining += (other.extremum == sp.extremum);
       if(joining != 1) continue;   // joined twice: cancelling would make a loop
+      if(!ascending && !border_saddle && is_border_vertex(sp.extremum)) continue;
       const double p = ascending ? maximum_value(sp.extremum) - saddle_value(e) : saddle_value(e) - vertex_value(sp.extremum);
       if(!found || p < persistence || (p == persistence && sp.extremum < path.extremum))
       {
@@ -667,11 +685,11 @@ private:
 #endif
   }
 
-  bool border_free() const
+  bool is_border_vertex(std::size_t v) const
   {
-    for(const auto& ef : complex_.edge_faces)
-      if(ef[1] == internal::no_cell) return false;
-    return true;
+    for(std::size_t e : complex_.vertex_edges[v])
+      if(complex_.edge_faces[e][1] == internal::no_cell) return true;
+    return false;
   }
 
   std::size_t count(Critical_point_type t, bool border) const

@@ -7,6 +7,10 @@
 // the critical cells match the piecewise-linear critical points one to one (critical vertices =
 // minima, edges = saddles counted with multiplicity, faces = maxima).
 //
+// On a mesh with border the gradient is the restriction of a mirror-symmetric gradient of the
+// doubled surface (the Neumann view): the border is made of descending separatrices and border
+// saddles (critical border edges) send one ascending separatrix inside.
+//
 // Why a discrete gradient for the Morse–Smale stage: descending separatrices are vertex–edge
 // paths and ascending ones are edge–face paths; an edge is paired at most once, so no
 // ascending separatrix can cross a descending one, by construction (no tracing heuristics).
@@ -186,18 +190,34 @@ inline Discrete_gradient process_lower_stars(const Triangle_complex& C, const st
       return i;
     };
 
-    // pair x with its steepest lower edge (the one to the lowest neighbour)
+    // Pair x with its steepest lower edge (the one to the lowest neighbour). On the border the
+    // gradient must stay that of the doubled (mirrored) surface: border cells pair only among
+    // themselves, so x takes its lowest border edge, its other lower border edge is critical (a
+    // border saddle), and without a lower border edge x is critical; no face ever pairs with a
+    // border edge.
+    auto border_edge = [&](std::size_t i) { return !star[i].is_face && C.edge_faces[star[i].id][1] == no_cell; };
     std::size_t delta = no_cell;
+    bool border_vertex = false;
+    for(std::size_t e : C.vertex_edges[x]) border_vertex = border_vertex || C.edge_faces[e][1] == no_cell;
     for(std::size_t i = 0; i < star.size(); ++i)
-      if(!star[i].is_face && (delta == no_cell || less(star[i], star[delta]))) delta = i;
-    G.vertex_edge[x] = star[delta].id;
-    G.edge_vertex[star[delta].id] = x;
-    star[delta].done = true;
+      if(!star[i].is_face && (!border_vertex || border_edge(i)) && (delta == no_cell || less(star[i], star[delta])))
+        delta = i;
     zero.clear();
     one.clear();
+    if(delta != no_cell)
+    {
+      G.vertex_edge[x] = star[delta].id;
+      G.edge_vertex[star[delta].id] = x;
+      star[delta].done = true;
+    }
     for(std::size_t i = 0; i < star.size(); ++i)
-      if(!star[i].is_face && i != delta) zero.push_back(i);
-    push_cofaces(delta);
+    {
+      if(star[i].is_face || i == delta) continue;
+      if(border_edge(i)) star[i].done = true;      // critical
+      else zero.push_back(i);
+    }
+    for(std::size_t i = 0; i < star.size(); ++i)
+      if(!star[i].is_face && star[i].done) push_cofaces(i);
 
     while(!one.empty() || !zero.empty())
     {
