@@ -3,6 +3,8 @@
 // band's eigenfunction nearest that eigenvalue (gradient, separatrices, cells, quasi-dual, then
 // cancellation at 1 % persistence); peak memory.
 // usage: benchmark_spectral_quadrangulation mesh1 [mesh2 ...]
+//        benchmark_spectral_quadrangulation --morse-smale mesh   (the stage's phases for fields
+//        of ~100, ~1000 and ~10000 saddles: eigenfunctions for P = 100, 1000, 10000 patches)
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
@@ -35,6 +37,30 @@ int main(int argc, char** argv)
   {
     std::cerr << "usage: " << argv[0] << " mesh [mesh ...]\n";
     return 64;
+  }
+  if(std::string(argv[1]) == "--morse-smale" && argc > 2)
+  {
+    Mesh mesh;
+    if(!CGAL::IO::read_polygon_mesh(argv[2], mesh)) return 1;
+    const SQ::Discrete_operators ops = SQ::compute_discrete_operators(mesh);
+    for(double patches : {100., 1000., 10000.})
+    {
+      const double sigma = 2. * CGAL_PI * CGAL_PI * patches / ops.total_area;
+      const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 4, sigma);
+      SQ::Morse_smale_complex<Mesh> msc(mesh, band.vectors.col(0));
+      const SQ::Morse_smale_timings built = msc.timings();
+      const std::size_t raw = msc.saddles().size();
+      msc.simplify(0.01);
+      const SQ::Morse_smale_timings simplified = msc.timings();
+      std::cout << "{\"mesh\":\"" << argv[2] << "\",\"vertices\":" << mesh.number_of_vertices() << ",\"patches\":" << patches
+                << ",\"saddles_raw\":" << raw << ",\"saddles\":" << msc.saddles().size()
+                << ",\"seconds_classification\":" << built.classification << ",\"seconds_gradient\":" << built.gradient
+                << ",\"seconds_separatrices\":" << built.separatrices << ",\"seconds_cells\":" << built.cells
+                << ",\"seconds_quasi_dual\":" << built.quasi_dual << ",\"seconds_cancellation\":" << simplified.cancellation
+                << ",\"seconds_rebuild\":" << simplified.separatrices + simplified.cells + simplified.quasi_dual
+                << ",\"seconds_stage\":" << built.total() + simplified.total() << "}" << std::endl;
+    }
+    return 0;
   }
   int status = 0;
   for(int a = 1; a < argc; ++a)

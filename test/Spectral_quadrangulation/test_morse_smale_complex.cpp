@@ -147,6 +147,21 @@ BOOST_AUTO_TEST_CASE(monkey_saddle_is_double)
   BOOST_TEST(found == 1u);
   BOOST_TEST(msc.number_of_saddles() == 2u);          // counted with multiplicity
   BOOST_TEST(msc.check_invariants() == "");           // the border maxima and minima balance it
+  // the gradient unfolds it: two simple saddles (critical edges) at the centre, 4 arcs each
+  std::size_t at_centre = 0;
+  for(std::size_t e : msc.saddles())
+  {
+    const auto& ev = msc.triangle_complex().edge_vertices[e];
+    at_centre += (ev[0] == 0 || ev[1] == 0);
+  }
+  BOOST_TEST(at_centre == 2u);
+  std::size_t arcs_at_centre = 0;
+  for(const SQ::Separatrix& sp : msc.separatrices())
+  {
+    const auto& ev = msc.triangle_complex().edge_vertices[sp.saddle];
+    arcs_at_centre += (ev[0] == 0 || ev[1] == 0);
+  }
+  BOOST_TEST(arcs_at_centre == 8u);
 }
 
 BOOST_AUTO_TEST_CASE(border_rule_on_a_disk)

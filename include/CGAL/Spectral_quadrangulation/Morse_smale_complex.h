@@ -33,6 +33,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <functional>
@@ -83,7 +84,8 @@ struct Critical_point
 /// A separatrix: a gradient path from a saddle (a critical edge) to an extremum. A descending
 /// one is a vertex path along mesh edges, from an endpoint of the saddle edge to a minimum
 /// vertex; an ascending one is a face path, from a face of the saddle edge to a maximum face,
-/// crossing the edges paired with its faces. `extremum` is no_cell if it runs into the border.
+/// crossing the edges paired with its faces (never a border edge, so it always ends at a
+/// maximum).
 struct Separatrix
 {
   std::size_t saddle;                 // edge index
@@ -91,6 +93,27 @@ struct Separatrix
   std::vector<std::size_t> cells;     // vertices (descending) or faces (ascending)
   std::size_t extremum;
 };
+
+/// Seconds spent by the phases of the last construction or simplification.
+struct Morse_smale_timings
+{
+  double classification = 0, gradient = 0, separatrices = 0, cells = 0, quasi_dual = 0, cancellation = 0;
+  double total() const { return classification + gradient + separatrices + cells + quasi_dual + cancellation; }
+};
+
+namespace internal {
+struct Stopwatch
+{
+  std::chrono::steady_clock::time_point last = std::chrono::steady_clock::now();
+  double lap()
+  {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - last).count();
+    last = now;
+    return s;
+  }
+};
+} // namespace internal
 
 /// The Morse–Smale complex of a field on a triangle mesh (the critical points, for now).
 /// \tparam TriangleMesh a model of `FaceListGraph`, pure triangle and manifold
@@ -117,7 +140,9 @@ public:
     rings_ = internal::make_vertex_rings(tm, vim);
     euler_characteristic_ = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) +
                             static_cast<long>(num_faces(tm));
+    internal::Stopwatch clock;
     classify();
+    timings_.classification = clock.lap();
     complex_ = internal::make_triangle_complex(tm, vim, CGAL::get_initialized_edge_index_map(tm, np),
                                                CGAL::get_initialized_face_index_map(tm, np));
     std::vector<std::size_t> by_order(static_cast<std::size_t>(f.size()));
@@ -126,9 +151,13 @@ public:
     rank_.resize(by_order.size());
     for(std::size_t r = 0; r < by_order.size(); ++r) rank_[by_order[r]] = r;
     gradient_ = internal::process_lower_stars(complex_, rank_);
+    timings_.gradient = clock.lap();
     trace_separatrices();
+    timings_.separatrices = clock.lap();
     build_cells();
+    timings_.cells = clock.lap();
     build_quasi_dual();
+    timings_.quasi_dual = clock.lap();
     check_in_debug("construction");
   }
 
@@ -179,6 +208,10 @@ public:
   /// distance, so the diagonals are the borders of these face sets (mesh edge paths).
   std::size_t quasi_dual_quad(std::size_t f) const { return face_quad_[f]; }
   const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { return quad_faces_[k]; }
+
+  /// Seconds per phase: of the construction, then of the last simplify() (cancellation and the
+  /// rebuilt separatrices, cells and quasi-dual complex).
+  const Morse_smale_timings& timings() const { return timings_; }
 
   /// V − E + F of the mesh.
   long euler_characteristic() const { return euler_characteristic_; }
@@ -460,6 +493,7 @@ public:
         Separatrix sp;
         if(cancellation_candidate(e, asc, p, sp)) queue.emplace(p, e, asc);
       }
+    internal::Stopwatch clock;
     std::vector<double> cancelled;
     std::size_t saddles = saddles_.size();
     while(!queue.empty() && saddles > target_saddles)
@@ -482,9 +516,13 @@ public:
       check_in_debug("a cancellation");
 #endif
     }
+    timings_.cancellation = clock.lap();
     trace_separatrices();
+    timings_.separatrices = clock.lap();
     build_cells();
+    timings_.cells = clock.lap();
     build_quasi_dual();
+    timings_.quasi_dual = clock.lap();
     check_in_debug("simplification");
     return cancelled;
   }
@@ -710,6 +748,7 @@ private:
   std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, flag_cell_, cell_maximum_, cell_minimum_;
   std::vector<std::vector<std::size_t>> cell_saddles_;
   std::vector<std::array<std::size_t, 4>> quasi_dual_corners_;
+  Morse_smale_timings timings_;
   std::vector<std::size_t> face_quad_;
   std::vector<std::vector<std::size_t>> quad_faces_;
   std::vector<unsigned char> cell_is_quad_;
