@@ -573,3 +573,36 @@ BOOST_AUTO_TEST_CASE(random_fields_with_border)
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(anti_cancellation)
+
+BOOST_AUTO_TEST_CASE(high_valence_extrema_are_split)
+{
+  std::mt19937 rng(5);
+  const Mesh m = read(CGAL::data_file_path("meshes/elephant.off"));
+  std::size_t split_somewhere = 0;
+  for(int trial = 0; trial < 15; ++trial)
+  {
+    MSC msc(m, random_field(m, rng, 10));
+    msc.simplify(0.02);
+    auto highest = [&]() {
+      std::map<std::pair<bool, std::size_t>, std::size_t> v;
+      for(std::size_t c = 0; c < msc.number_of_cells(); ++c) { ++v[{true, msc.cell_maximum(c)}]; ++v[{false, msc.cell_minimum(c)}]; }
+      std::size_t h = 0;
+      for(const auto& kv : v) h = std::max(h, kv.second);
+      return h;
+    };
+    const std::size_t before = highest(), saddles = msc.saddles().size();
+    const std::size_t extrema = msc.maxima().size() + msc.minima().size();
+    const std::size_t splits = msc.anti_cancel(7);
+    BOOST_TEST(msc.check_invariants() == "", "trial " << trial);
+    BOOST_TEST(msc.saddles().size() == saddles + splits);          // each split adds a saddle
+    BOOST_TEST(msc.maxima().size() + msc.minima().size() == extrema + splits);   // and an extremum
+    if(before > 7) BOOST_TEST(splits > 0u);
+    BOOST_TEST(highest() <= 7u);                                   // every extremum now meets at most 7 cells
+    split_somewhere += splits;
+  }
+  BOOST_TEST(split_somewhere > 0u);   // the fields above do have extrema of valence > 7
+}
+
+BOOST_AUTO_TEST_SUITE_END()

@@ -16,7 +16,7 @@
 // mesh faces by majority, every cell a quad; persistence cancellation; the quasi-dual complex.
 // On a mesh with border everything is the half of a mirror-symmetric complex of the doubled
 // surface (the Neumann view): the border consists of descending separatrices.
-// Not yet: anti-cancellation of high-valence extrema.
+// Anti-cancellation splits extrema met by more than 7 cells (Huang et al. 2008 §4).
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 #define CGAL_SPECTRAL_QUADRANGULATION_MORSE_SMALE_COMPLEX_H
 
@@ -37,6 +37,7 @@
 #include <cmath>
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <numeric>
 #include <ostream>
 #include <queue>
@@ -525,6 +526,72 @@ public:
     timings_.quasi_dual = clock.lap();
     check_in_debug("simplification");
     return cancelled;
+  }
+
+  /// Anti-cancellation (Huang et al. 2008 §4): every extremum met by more than `max_valence`
+  /// cells is split in two, with a new saddle between them, where the separatrices arriving at
+  /// it have merged about half and half: one gradient pair on that merged path is undone, so
+  /// its cells become a new extremum and a new saddle. Repeated while it helps (a few rounds);
+  /// returns the number of splits.
+  std::size_t anti_cancel(std::size_t max_valence = 7)
+  {
+    if(max_valence < 3) internal::throw_invalid_input("anti_cancel needs a valence limit of at least 3");
+    internal::Stopwatch clock;
+    std::size_t splits = 0;
+    for(int round = 0; round < 8; ++round)
+    {
+      std::vector<std::size_t> max_valence_of(complex_.number_of_faces(), 0), min_valence_of(complex_.number_of_vertices(), 0);
+      for(std::size_t c = 0; c < cell_faces_.size(); ++c)
+      {
+        ++max_valence_of[cell_maximum_[c]];
+        ++min_valence_of[cell_minimum_[c]];
+      }
+      std::size_t round_splits = 0;
+      for(bool maxima : {true, false})
+      {
+        const std::vector<std::size_t>& extrema = maxima ? maxima_ : minima_;
+        for(std::size_t x : extrema)
+        {
+          const std::size_t valence = maxima ? max_valence_of[x] : min_valence_of[x];
+          if(valence <= max_valence) continue;
+          // how many separatrices into x pass through each cell of their paths
+          std::map<std::size_t, std::size_t> through;
+          for(const Separatrix& sp : separatrices_)
+            if(sp.ascending == maxima && sp.extremum == x)
+              for(std::size_t k = 0; k + 1 < sp.cells.size(); ++k) ++through[sp.cells[k]];
+          std::size_t best = internal::no_cell, best_gap = 0;
+          for(const auto& [cell, count] : through)
+          {
+            if(count < 2 || count + 2 > valence) continue;
+            const std::size_t gap = count * 2 > valence ? count * 2 - valence : valence - count * 2;
+            if(best == internal::no_cell || gap < best_gap) { best = cell; best_gap = gap; }
+          }
+          if(best == internal::no_cell) continue;
+          internal::Discrete_gradient& G = gradient_;
+          if(maxima)
+          {
+            const std::size_t e = G.face_edge[best];
+            G.face_edge[best] = internal::no_cell;
+            G.edge_face[e] = internal::no_cell;
+          }
+          else
+          {
+            const std::size_t e = G.vertex_edge[best];
+            G.vertex_edge[best] = internal::no_cell;
+            G.edge_vertex[e] = internal::no_cell;
+          }
+          ++round_splits;
+        }
+      }
+      if(round_splits == 0) break;
+      splits += round_splits;
+      trace_separatrices();
+      build_cells();
+      build_quasi_dual();
+    }
+    timings_.cancellation += clock.lap();
+    check_in_debug("anti-cancellation");
+    return splits;
   }
 
 private:
