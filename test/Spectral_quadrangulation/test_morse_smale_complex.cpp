@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <map>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -414,6 +415,27 @@ std::map<std::pair<bool, std::size_t>, std::size_t> valences(const MSC& msc)
   return v;
 }
 
+// the faces of quasi-dual quad k form one edge-connected piece
+bool connected_quad(const MSC& msc, std::size_t k)
+{
+  const auto& C = msc.triangle_complex();
+  const auto& faces = msc.quasi_dual_faces(k);
+  if(faces.empty()) return false;
+  std::vector<std::size_t> stack{faces.front()};
+  std::set<std::size_t> seen{faces.front()};
+  while(!stack.empty())
+  {
+    const std::size_t t = stack.back();
+    stack.pop_back();
+    for(std::size_t e : C.face_edges[t])
+    {
+      const std::size_t u = C.other_face(e, t);
+      if(u != SQ::internal::no_cell && msc.quasi_dual_quad(u) == k && seen.insert(u).second) stack.push_back(u);
+    }
+  }
+  return seen.size() == faces.size();
+}
+
 void check_patches(const MSC& msc, const Mesh& m)
 {
   std::size_t faces = 0;
@@ -422,6 +444,7 @@ void check_patches(const MSC& msc, const Mesh& m)
     BOOST_TEST(!msc.quasi_dual_faces(k).empty());
     faces += msc.quasi_dual_faces(k).size();
     for(std::size_t t : msc.quasi_dual_faces(k)) BOOST_TEST(msc.quasi_dual_quad(t) == k);
+    BOOST_TEST(connected_quad(msc, k));
   }
   BOOST_TEST(faces == m.number_of_faces());
 }
@@ -484,7 +507,11 @@ BOOST_AUTO_TEST_CASE(random_fields)
       BOOST_TEST(msc.check_invariants() == "", name << " trial " << trial);
       BOOST_TEST(msc.number_of_quasi_dual_quads() == msc.saddles().size());
       std::size_t faces = 0;
-      for(std::size_t k = 0; k < msc.number_of_quasi_dual_quads(); ++k) faces += msc.quasi_dual_faces(k).size();
+      for(std::size_t k = 0; k < msc.number_of_quasi_dual_quads(); ++k)
+      {
+        faces += msc.quasi_dual_faces(k).size();
+        BOOST_TEST(connected_quad(msc, k), name << " trial " << trial << " quad " << k);
+      }
       BOOST_TEST(faces == m.number_of_faces());
     }
   }

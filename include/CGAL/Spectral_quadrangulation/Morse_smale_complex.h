@@ -595,6 +595,118 @@ public:
   }
 
 private:
+  // Flags of the barycentric subdivision: flag 6t + 2k + j is (vertex, edge e_k, face t) with
+  // e_k = (v_{k-1}, v_k) and the vertex v_k (j = 0) or v_{k-1} (j = 1).
+  std::size_t flag_vertex(std::size_t fl) const
+  {
+    const std::size_t t = fl / 6, k = (fl % 6) / 2;
+    return complex_.face_vertices[t][(fl % 2 == 0) ? k : (k + 2) % 3];
+  }
+  std::size_t flag_edge(std::size_t fl) const { return complex_.face_edges[fl / 6][(fl % 6) / 2]; }
+  std::size_t flag_of(std::size_t t, std::size_t e, std::size_t v) const
+  {
+    for(std::size_t k = 0; k < 3; ++k)
+      if(complex_.face_edges[t][k] == e) return 6 * t + 2 * k + (complex_.face_vertices[t][k] == v ? 0 : 1);
+    return internal::no_cell;
+  }
+  // The three flags sharing a side with flag fl: across (mid e, centre t), across (v, centre t),
+  // across the half (v, mid e) of edge e into the other face (no_cell on the border).
+  std::array<std::size_t, 3> flag_neighbors(std::size_t fl) const
+  {
+    const std::size_t t = fl / 6, k = (fl % 6) / 2;
+    const std::size_t same_edge = fl ^ 1;
+    // the flag of the same vertex on the other edge of t through it
+    const std::size_t same_vertex = (fl % 2 == 0) ? 6 * t + 2 * ((k + 1) % 3) + 1 : 6 * t + 2 * ((k + 2) % 3);
+    const std::size_t e = complex_.face_edges[t][k], u = complex_.other_face(e, t);
+    return {same_edge, same_vertex, u == internal::no_cell ? internal::no_cell : flag_of(u, e, flag_vertex(fl))};
+  }
+
+  // Makes every face set {t : label[t] == l} connected: the smaller pieces of a label (thin
+  // parts cut off by the majority rule) join the neighbouring main piece (largest piece of its
+  // label) with which they share the most edges. Labels of no_cell are left alone.
+  void make_face_sets_connected(std::vector<std::size_t>& label) const
+  {
+    const internal::Triangle_complex& C = complex_;
+    const std::size_t none = internal::no_cell, n = C.number_of_faces();
+    std::size_t labels = 0;
+    for(std::size_t l : label) if(l != none) labels = (std::max)(labels, l + 1);
+    std::vector<std::size_t> piece(n), piece_size, piece_label, stack, main_piece(labels);
+    std::vector<std::pair<std::size_t, std::size_t>> contact;   // (label, shared edges) of one stray piece
+    std::vector<unsigned char> visited(n, 0);
+    for(int round = 0; round < 16; ++round)
+    {
+      std::fill(piece.begin(), piece.end(), none);
+      piece_size.clear();
+      piece_label.clear();
+      for(std::size_t seed = 0; seed < n; ++seed)
+      {
+        if(piece[seed] != none || label[seed] == none) continue;
+        const std::size_t id = piece_size.size();
+        piece_size.push_back(0);
+        piece_label.push_back(label[seed]);
+        piece[seed] = id;
+        stack.assign(1, seed);
+        while(!stack.empty())
+        {
+          const std::size_t t = stack.back();
+          stack.pop_back();
+          ++piece_size[id];
+          for(std::size_t e : C.face_edges[t])
+          {
+            const std::size_t u = C.other_face(e, t);
+            if(u != none && piece[u] == none && label[u] == label[t]) { piece[u] = id; stack.push_back(u); }
+          }
+        }
+      }
+      std::fill(main_piece.begin(), main_piece.end(), none);   // each label's largest piece (the first on a tie)
+      for(std::size_t id = 0; id < piece_size.size(); ++id)
+      {
+        std::size_t& m = main_piece[piece_label[id]];
+        if(m == none || piece_size[id] > piece_size[m]) m = id;
+      }
+      // each stray piece joins the main piece it shares most edges with
+      std::vector<std::size_t> new_label(piece_size.size(), none);
+      std::vector<unsigned char> done(piece_size.size(), 0);
+      bool changed = false;
+      for(std::size_t seed = 0; seed < n; ++seed)
+      {
+        const std::size_t id = piece[seed];
+        if(id == none || done[id] || main_piece[piece_label[id]] == id) continue;
+        done[id] = 1;
+        contact.clear();
+        std::vector<std::size_t> faces{seed};
+        visited[seed] = 1;
+        for(std::size_t head = 0; head < faces.size(); ++head)
+        {
+          const std::size_t t = faces[head];
+          for(std::size_t e : C.face_edges[t])
+          {
+            const std::size_t u = C.other_face(e, t);
+            if(u == none || label[u] == none) continue;
+            if(piece[u] == id)
+            {
+              if(!visited[u]) { visited[u] = 1; faces.push_back(u); }
+              continue;
+            }
+            if(main_piece[label[u]] != piece[u]) continue;   // join a label's main piece only: no oscillation
+            auto it = std::find_if(contact.begin(), contact.end(), [&](const auto& c) { return c.first == label[u]; });
+            if(it == contact.end()) contact.emplace_back(label[u], 1);
+            else ++it->second;
+          }
+        }
+        for(std::size_t t : faces) visited[t] = 0;
+        std::size_t best = none, best_count = 0;
+        for(const auto& [l, count] : contact)
+          if(count > best_count || (count == best_count && l < best)) { best = l; best_count = count; }
+        new_label[id] = best;
+        changed = changed || best != none;
+      }
+      if(!changed) break;
+      for(std::size_t t = 0; t < n; ++t)
+        if(piece[t] != none && new_label[piece[t]] != none) label[t] = new_label[piece[t]];
+    }
+  }
+
   // Basins by the gradient forests, then cells = connected face sets of equal (maximum, minimum).
   void build_cells()
   {
@@ -651,16 +763,6 @@ private:
     }
     // flag 6t + 2k + j: face t, its edge e_k = (v_{k-1}, v_k), vertex v_k (j = 0) or v_{k-1} (j = 1)
     const std::size_t number_of_flags = 6 * C.number_of_faces();
-    auto flag_vertex = [&](std::size_t fl) {
-      const std::size_t t = fl / 6, k = (fl % 6) / 2;
-      return C.face_vertices[t][(fl % 2 == 0) ? k : (k + 2) % 3];
-    };
-    auto flag_edge = [&](std::size_t fl) { return C.face_edges[fl / 6][(fl % 6) / 2]; };
-    auto flag_of = [&](std::size_t t, std::size_t e, std::size_t v) {
-      for(std::size_t k = 0; k < 3; ++k)
-        if(C.face_edges[t][k] == e) return 6 * t + 2 * k + (C.face_vertices[t][k] == v ? 0 : 1);
-      return none;
-    };
     std::vector<std::size_t> root(number_of_flags);
     std::iota(root.begin(), root.end(), std::size_t(0));
     auto find = [&](std::size_t x) { while(root[x] != x) x = root[x] = root[root[x]]; return x; };
@@ -692,7 +794,6 @@ private:
       if(cell_of_root[r] == none) cell_of_root[r] = cells++;
       flag_cell_[fl] = cell_of_root[r];
     }
-    cell_faces_.assign(cells, {});
     face_cell_.assign(C.number_of_faces(), none);
     for(std::size_t t = 0; t < C.number_of_faces(); ++t)
     {
@@ -704,8 +805,10 @@ private:
         if(count > best_count || (count == best_count && flag_cell_[a] < best)) { best = flag_cell_[a]; best_count = count; }
       }
       face_cell_[t] = best;
-      cell_faces_[best].push_back(t);
     }
+    make_face_sets_connected(face_cell_);
+    cell_faces_.assign(cells, {});
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t) cell_faces_[face_cell_[t]].push_back(t);
     // each cell's maximum, minimum and saddles, read off its flags
     cell_maximum_.assign(cells, none);
     cell_minimum_.assign(cells, none);
@@ -743,35 +846,47 @@ private:
       const std::size_t M0 = face_basin_[t0], M1 = t1 == none ? none : face_basin_[t1];
       quasi_dual_corners_.push_back({M0, vertex_basin_[a], M1, vertex_basin_[b]});
     }
-    // breadth-first from the faces at each saddle's endpoints, never leaving a cell
-    face_quad_.assign(C.number_of_faces(), none);
-    std::vector<std::size_t> queue;
+    // Each cell is split between its saddles by a breadth-first search over its flags from the
+    // four flags at every saddle's midpoint; the diagonals of the cells are the fronts where the
+    // searches meet. A face goes to the quad that holds most of its six flags.
+    const std::size_t number_of_flags = 6 * C.number_of_faces();
+    std::vector<std::size_t> flag_quad(number_of_flags, none), queue;
     for(std::size_t k = 0; k < saddles_.size(); ++k)
-      for(std::size_t v : C.edge_vertices[saddles_[k]])
-        for(std::size_t t : C.vertex_faces[v])
-        {
-          const auto& own = cell_saddles_[face_cell_[t]];
-          if(face_quad_[t] == none && std::find(own.begin(), own.end(), saddles_[k]) != own.end())
+    {
+      const std::size_t e = saddles_[k];
+      for(std::size_t t : C.edge_faces[e])
+        if(t != none)
+          for(std::size_t v : C.edge_vertices[e])
           {
-            face_quad_[t] = k;
-            queue.push_back(t);
+            const std::size_t fl = flag_of(t, e, v);
+            if(flag_quad[fl] == none) { flag_quad[fl] = k; queue.push_back(fl); }
           }
-        }
+    }
     for(std::size_t head = 0; head < queue.size(); ++head)
     {
-      const std::size_t t = queue[head];
-      for(std::size_t e : C.face_edges[t])
-      {
-        const std::size_t u = C.other_face(e, t);
-        if(u == none || face_quad_[u] != none || face_cell_[u] != face_cell_[t]) continue;
-        face_quad_[u] = face_quad_[t];
-        queue.push_back(u);
-      }
+      const std::size_t fl = queue[head];
+      for(std::size_t g : flag_neighbors(fl))
+        if(g != none && flag_quad[g] == none && flag_cell_[g] == flag_cell_[fl])
+        {
+          flag_quad[g] = flag_quad[fl];
+          queue.push_back(g);
+        }
     }
-    // faces a search did not reach (a cell cut off from its saddles' endpoints): its first saddle
+    face_quad_.assign(C.number_of_faces(), none);
     for(std::size_t t = 0; t < C.number_of_faces(); ++t)
-      if(face_quad_[t] == none && !cell_saddles_[face_cell_[t]].empty())
-        face_quad_[t] = saddle_index[cell_saddles_[face_cell_[t]].front()];
+    {
+      std::size_t best = none, best_count = 0;
+      for(std::size_t a = 6 * t; a < 6 * t + 6; ++a)
+      {
+        if(flag_quad[a] == none) continue;
+        std::size_t count = 0;
+        for(std::size_t b = 6 * t; b < 6 * t + 6; ++b) count += flag_quad[a] == flag_quad[b];
+        if(count > best_count || (count == best_count && flag_quad[a] < best)) { best = flag_quad[a]; best_count = count; }
+      }
+      face_quad_[t] = best;
+    }
+    (void)saddle_index;
+    make_face_sets_connected(face_quad_);
     quad_faces_.assign(saddles_.size(), {});
     for(std::size_t t = 0; t < C.number_of_faces(); ++t)
       if(face_quad_[t] != none) quad_faces_[face_quad_[t]].push_back(t);
