@@ -206,7 +206,9 @@ public:
   std::size_t number_of_quasi_dual_quads() const { return quasi_dual_corners_.size(); }
   const std::array<std::size_t, 4>& quasi_dual_corners(std::size_t k) const { return quasi_dual_corners_[k]; }
   /// The quasi-dual quad holding face f: each cell is split between its two saddles by graph
-  /// distance, so the diagonals are the borders of these face sets (mesh edge paths).
+  /// distance, so the diagonals are the borders of these face sets (mesh edge paths). Each quad
+  /// is one connected face set; a quad thinner than a face (a saddle–extremum pair of very low
+  /// persistence, which cancellation removes) holds none.
   std::size_t quasi_dual_quad(std::size_t f) const { return face_quad_[f]; }
   const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { return quad_faces_[k]; }
 
@@ -260,6 +262,11 @@ public:
     }
     if(descending != 2 * saddles_.size())
       return std::to_string(descending) + " descending separatrices for " + std::to_string(saddles_.size()) + " saddles";
+    std::size_t ascending = 0, saddle_faces = 0;
+    for(const Separatrix& s : separatrices_) ascending += s.ascending;
+    for(std::size_t e : saddles_) saddle_faces += (complex_.edge_faces[e][1] == internal::no_cell) ? 1 : 2;
+    if(ascending != saddle_faces)
+      return std::to_string(ascending) + " ascending separatrices where the saddles have " + std::to_string(saddle_faces) + " faces";
     for(const Separatrix& s : separatrices_)
     {
       if(!s.ascending) continue;
@@ -297,6 +304,27 @@ public:
       if(!(gradient_.is_critical_face(q[0]) && gradient_.is_critical_vertex(q[1]) && gradient_.is_critical_vertex(q[3]) &&
            (border ? q[2] == internal::no_cell : gradient_.is_critical_face(q[2]))))
         return "quasi-dual quad " + std::to_string(k) + " does not alternate maxima and minima";
+    }
+    // every quasi-dual quad one connected set of faces (or none, when thinner than a face)
+    std::vector<unsigned char> seen(complex_.number_of_faces(), 0);
+    for(std::size_t k = 0; k < quad_faces_.size(); ++k)
+    {
+      if(quad_faces_[k].empty()) continue;   // a quad thinner than a face (a pair of low persistence)
+      std::vector<std::size_t> stack{quad_faces_[k].front()};
+      seen[stack.back()] = 1;
+      std::size_t reached = 0;
+      while(!stack.empty())
+      {
+        const std::size_t t = stack.back();
+        stack.pop_back();
+        ++reached;
+        for(std::size_t e : complex_.face_edges[t])
+        {
+          const std::size_t u = complex_.other_face(e, t);
+          if(u != internal::no_cell && !seen[u] && face_quad_[u] == k) { seen[u] = 1; stack.push_back(u); }
+        }
+      }
+      if(reached != quad_faces_[k].size()) return "quasi-dual quad " + std::to_string(k) + " is not connected";
     }
     if(!saddles_.empty() && 2 * (min_in + max_in) + min_border - 2 * static_cast<long>(cell_faces_.size()) +
                                 2 * saddle_in + saddle_border != 2 * euler_characteristic_)
