@@ -45,6 +45,22 @@ Eigen::VectorXd sample(const Mesh& m, F f)
   return v;
 }
 
+// Huang et al. Figure 2: cos πx cos πy on the flat torus [0,2)², sampled at (i + ½)h so that the
+// analytic critical points fall between vertices (the mesh is flat_torus(N, N, 2/N))
+Eigen::VectorXd figure_2_field(int N, double eps = 0., unsigned seed = 0)
+{
+  const double h = 2. / N;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> noise(-1., 1.);
+  Eigen::VectorXd f(N * N);
+  for(int v = 0; v < N * N; ++v)
+  {
+    const int i = v % N, j = v / N;
+    f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h) + eps * noise(rng);
+  }
+  return f;
+}
+
 // f = Σ random smooth modes of low frequency (a "random smooth field")
 Eigen::VectorXd random_field(const Mesh& m, std::mt19937& rng, int modes = 5)
 {
@@ -81,19 +97,10 @@ BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
   // [0,2)² with samples at (i + ½)h: the analytic critical points fall between vertices
   for(int N : {20, 28, 36})
   {
-    const double h = 2. / N;
-    const Mesh m = flat_torus(N, N, h);
+    const Mesh m = flat_torus(N, N, 2. / N);
     for(double eps : {0., 1e-9})
     {
-      std::mt19937 rng(N);
-      std::uniform_real_distribution<double> noise(-1., 1.);
-      Eigen::VectorXd f(m.number_of_vertices());
-      for(auto v : m.vertices())
-      {
-        const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
-        f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h) + eps * noise(rng);
-      }
-      const MSC msc(m, f);
+      const MSC msc(m, figure_2_field(N, eps, static_cast<unsigned>(N)));
       BOOST_TEST(msc.check_invariants() == "");
       if(eps == 0.)
       {
@@ -255,15 +262,8 @@ void check_gradient_matches_pl(const MSC& msc)
 BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
 {
   const int N = 20;
-  const double h = 2. / N;
-  const Mesh m = flat_torus(N, N, h);
-  Eigen::VectorXd f(m.number_of_vertices());
-  for(auto v : m.vertices())
-  {
-    const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
-    f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h);
-  }
-  const MSC msc(m, f);
+  const Mesh m = flat_torus(N, N, 2. / N);
+  const MSC msc(m, figure_2_field(N));
   BOOST_TEST(msc.check_invariants() == "");
   check_gradient_matches_pl(msc);
   BOOST_TEST(msc.separatrices().size() == 16u);
@@ -332,15 +332,8 @@ BOOST_AUTO_TEST_CASE(noise_is_cancelled)
   std::uniform_real_distribution<double> noise(-1., 1.);
   {
     const int N = 28;
-    const double h = 2. / N;
-    const Mesh m = flat_torus(N, N, h);
-    Eigen::VectorXd f(m.number_of_vertices());
-    for(auto v : m.vertices())
-    {
-      const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
-      f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h) + 1e-3 * noise(rng);
-    }
-    MSC msc(m, f);
+    const Mesh m = flat_torus(N, N, 2. / N);
+    MSC msc(m, figure_2_field(N, 1e-3, 3));
     BOOST_TEST(msc.saddles().size() > 4u);            // the noise made spurious pairs
     const std::vector<double> cancelled = msc.simplify(0.05);
     check_monotone(cancelled);
@@ -454,15 +447,8 @@ void check_patches(const MSC& msc, const Mesh& m)
 BOOST_AUTO_TEST_CASE(flat_torus_four_quads)
 {
   const int N = 20;
-  const double h = 2. / N;
-  const Mesh m = flat_torus(N, N, h);
-  Eigen::VectorXd f(m.number_of_vertices());
-  for(auto v : m.vertices())
-  {
-    const int i = static_cast<int>(v) % N, j = static_cast<int>(v) / N;
-    f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h);
-  }
-  const MSC msc(m, f);
+  const Mesh m = flat_torus(N, N, 2. / N);
+  const MSC msc(m, figure_2_field(N));
   BOOST_TEST(msc.check_invariants() == "");
   BOOST_TEST(msc.number_of_quasi_dual_quads() == 4u);
   const auto val = valences(msc);

@@ -153,12 +153,7 @@ public:
     for(std::size_t r = 0; r < by_order.size(); ++r) rank_[by_order[r]] = r;
     gradient_ = internal::process_lower_stars(complex_, rank_);
     timings_.gradient = clock.lap();
-    trace_separatrices();
-    timings_.separatrices = clock.lap();
-    build_cells();
-    timings_.cells = clock.lap();
-    build_quasi_dual();
-    timings_.quasi_dual = clock.lap();
+    rebuild(clock);
     check_in_debug("construction");
   }
 
@@ -539,19 +534,13 @@ public:
       cancelled.push_back(p);
       --saddles;
 #ifdef CGAL_SQ_CHECK_EVERY_STEP
-      trace_separatrices();
-      build_cells();
-      build_quasi_dual();
+      internal::Stopwatch step;
+      rebuild(step);
       check_in_debug("a cancellation");
 #endif
     }
     timings_.cancellation = clock.lap();
-    trace_separatrices();
-    timings_.separatrices = clock.lap();
-    build_cells();
-    timings_.cells = clock.lap();
-    build_quasi_dual();
-    timings_.quasi_dual = clock.lap();
+    rebuild(clock);
     check_in_debug("simplification");
     return cancelled;
   }
@@ -613,11 +602,9 @@ public:
       }
       if(round_splits == 0) break;
       splits += round_splits;
-      trace_separatrices();
-      build_cells();
-      build_quasi_dual();
+      timings_.cancellation += clock.lap();
+      rebuild(clock);
     }
-    timings_.cancellation += clock.lap();
     check_in_debug("anti-cancellation");
     return splits;
   }
@@ -918,6 +905,17 @@ private:
     quad_faces_.assign(saddles_.size(), {});
     for(std::size_t t = 0; t < C.number_of_faces(); ++t)
       if(face_quad_[t] != none) quad_faces_[face_quad_[t]].push_back(t);
+  }
+
+  // Everything that follows from the gradient, timed.
+  void rebuild(internal::Stopwatch& clock)
+  {
+    trace_separatrices();
+    timings_.separatrices = clock.lap();
+    build_cells();
+    timings_.cells = clock.lap();
+    build_quasi_dual();
+    timings_.quasi_dual = clock.lap();
   }
 
   // Debug builds (or CGAL_SQ_CHECK_INVARIANTS) check every invariant after each operation.
