@@ -3,9 +3,10 @@
 #define BOOST_TEST_MODULE discrete_operators
 #include <boost/test/unit_test.hpp>
 
-#include "test_meshes.h"
 
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+
+#include "test_meshes.h"
 
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Polyhedron_items_with_id_3.h>
@@ -78,19 +79,17 @@ BOOST_AUTO_TEST_CASE(flat_torus_is_five_point_stencil)
 {
   const int nx = 12, ny = 9;
   const double h = 0.25;
-  Mesh m = flat_torus(nx, ny, h);
-  auto len = flat_torus_lengths(m, nx, ny, h);
-  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::edge_length_map(len));
-  for(auto v : m.vertices())
+  const SQ::Discrete_operators ops = flat_torus_operators(nx, ny, h);
+  for(int v = 0; v < nx * ny; ++v)
   {
-    const int i = static_cast<int>(v) % nx, j = static_cast<int>(v) / nx;
+    const int i = v % nx, j = v / nx;
     for(int jj = 0; jj < ny; ++jj)
       for(int ii = 0; ii < nx; ++ii)
       {
         const int di = std::min((ii - i + nx) % nx, (i - ii + nx) % nx);
         const int dj = std::min((jj - j + ny) % ny, (j - jj + ny) % ny);
         const double expected = (di == 0 && dj == 0) ? 4. : (di + dj == 1 ? -1. : 0.);
-        BOOST_TEST(ops.K.coeff(static_cast<int>(v), jj * nx + ii) == expected, boost::test_tools::tolerance(1e-12));
+        BOOST_TEST(ops.K.coeff(v, jj * nx + ii) == expected, boost::test_tools::tolerance(1e-12));
       }
     BOOST_TEST(ops.D[v] == h * h, boost::test_tools::tolerance(1e-12));
   }

@@ -4,11 +4,12 @@
 #define BOOST_TEST_MODULE eigen_band
 #include <boost/test/unit_test.hpp>
 
-#include "test_meshes.h"
 
 #include <CGAL/Spectral_quadrangulation/Solver_traits.h>
 #include <CGAL/Spectral_quadrangulation/Spectra_eigen_solver_traits.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+
+#include "test_meshes.h"
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 
 #include <Eigen/Eigenvalues>
@@ -93,9 +94,7 @@ BOOST_AUTO_TEST_CASE(flat_torus_first_30)
 {
   const int nx = 20, ny = 15;
   const double h = 0.1;
-  Mesh m = flat_torus(nx, ny, h);
-  auto len = flat_torus_lengths(m, nx, ny, h);
-  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::edge_length_map(len));
+  const SQ::Discrete_operators ops = flat_torus_operators(nx, ny, h);
   const std::vector<double> exact = flat_torus_spectrum(nx, ny, h);
   const std::size_t count = cluster_end(exact, 29);   // the first 30, completed to a whole cluster
   BOOST_TEST_REQUIRE(count >= 30u);
@@ -177,9 +176,7 @@ BOOST_AUTO_TEST_CASE(interval_driver_keeps_multiplicity)
   // square flat torus: eigenvalues of multiplicity 8 (modes (±m,±n) and (±n,±m)), larger than the bands
   const int nx = 16, ny = 16;
   const double h = 0.125;
-  Mesh m = flat_torus(nx, ny, h);
-  auto len = flat_torus_lengths(m, nx, ny, h);
-  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::edge_length_map(len));
+  const SQ::Discrete_operators ops = flat_torus_operators(nx, ny, h);
   const std::vector<double> exact = flat_torus_spectrum(nx, ny, h);
   const std::vector<std::size_t> mult = multiplicities(exact, 1e-9);
   BOOST_TEST_REQUIRE(*std::max_element(mult.begin(), mult.begin() + 12) == 8u);

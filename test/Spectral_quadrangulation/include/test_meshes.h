@@ -210,6 +210,17 @@ inline Mesh irregular_planar_mesh(int nx, int ny, unsigned seed, int flips, int 
   return m;
 }
 
+#ifdef CGAL_SPECTRAL_QUADRANGULATION_DISCRETE_OPERATORS_H
+/// Stage 1 on the flat torus nx × ny of spacing h, with its periodic metric.
+inline CGAL::Spectral_quadrangulation::Discrete_operators flat_torus_operators(int nx, int ny, double h)
+{
+  Mesh m = flat_torus(nx, ny, h);
+  auto len = flat_torus_lengths(m, nx, ny, h);
+  return CGAL::Spectral_quadrangulation::compute_discrete_operators(
+    m, CGAL::Spectral_quadrangulation::parameters::edge_length_map(len));
+}
+#endif
+
 } // namespace sq_test
 
 #endif
