@@ -51,13 +51,14 @@ int main(int argc, char** argv)
       const SQ::Morse_smale_timings built = msc.timings();
       const std::size_t raw = msc.saddles().size();
       msc.simplify(0.01);
+      (void)msc.number_of_quasi_dual_quads();    // builds the cells and the quasi-dual complex
       const SQ::Morse_smale_timings simplified = msc.timings();
       std::cout << "{\"mesh\":\"" << argv[2] << "\",\"vertices\":" << mesh.number_of_vertices() << ",\"patches\":" << patches
                 << ",\"saddles_raw\":" << raw << ",\"saddles\":" << msc.saddles().size()
                 << ",\"seconds_classification\":" << built.classification << ",\"seconds_gradient\":" << built.gradient
-                << ",\"seconds_separatrices\":" << built.separatrices << ",\"seconds_cells\":" << built.cells
-                << ",\"seconds_quasi_dual\":" << built.quasi_dual << ",\"seconds_cancellation\":" << simplified.cancellation
-                << ",\"seconds_rebuild\":" << simplified.separatrices + simplified.cells + simplified.quasi_dual
+                << ",\"seconds_separatrices\":" << built.separatrices + simplified.separatrices
+                << ",\"seconds_cancellation\":" << simplified.cancellation << ",\"seconds_cells\":" << simplified.cells
+                << ",\"seconds_quasi_dual\":" << simplified.quasi_dual
                 << ",\"seconds_stage\":" << built.total() + simplified.total() << "}" << std::endl;
     }
     return 0;

@@ -180,35 +180,37 @@ public:
 
   /// The minimum whose ascending manifold holds vertex v; the maximum (a face) whose
   /// descending manifold holds face f (no_cell if its gradient path leaves through the border).
-  std::size_t minimum_basin(std::size_t v) const { return vertex_basin_[v]; }
-  std::size_t maximum_basin(std::size_t f) const { return face_basin_[f]; }
+  std::size_t minimum_basin(std::size_t v) const { ensure_cells(); return vertex_basin_[v]; }
+  std::size_t maximum_basin(std::size_t f) const { ensure_cells(); return face_basin_[f]; }
 
   /// Cells of the complex as face sets: every face is in exactly one cell; a cell thinner than
   /// a face may hold none (it still has its extrema and saddles).
-  std::size_t number_of_cells() const { return cell_faces_.size(); }
-  std::size_t cell(std::size_t f) const { return face_cell_[f]; }
-  const std::vector<std::size_t>& cell_faces(std::size_t c) const { return cell_faces_[c]; }
+  std::size_t number_of_cells() const { ensure_cells(); return cell_faces_.size(); }
+  std::size_t cell(std::size_t f) const { ensure_cells(); return face_cell_[f]; }
+  const std::vector<std::size_t>& cell_faces(std::size_t c) const { ensure_cells(); return cell_faces_[c]; }
   /// The maximum (face) and minimum (vertex) of cell c.
-  std::size_t cell_maximum(std::size_t c) const { return cell_maximum_[c]; }
-  std::size_t cell_minimum(std::size_t c) const { return cell_minimum_[c]; }
+  std::size_t cell_maximum(std::size_t c) const { ensure_cells(); return cell_maximum_[c]; }
+  std::size_t cell_minimum(std::size_t c) const { ensure_cells(); return cell_minimum_[c]; }
   /// The saddles (edges) on the border of cell c: two, or one met twice.
-  const std::vector<std::size_t>& cell_saddles(std::size_t c) const { return cell_saddles_[c]; }
+  const std::vector<std::size_t>& cell_saddles(std::size_t c) const { ensure_cells(); return cell_saddles_[c]; }
 
   /// The quasi-dual complex (Dong et al. 2006; Huang et al. 2008 §3.4, §4): nodes = extrema,
   /// one quad per saddle, one edge per cell (the max–min diagonal). Quad k belongs to saddle
   /// `saddles()[k]`; its corners, in cyclic order, are a maximum face, a minimum vertex, a
   /// maximum face, a minimum vertex (a corner repeats when a saddle meets an extremum twice).
-  std::size_t number_of_quasi_dual_quads() const { return quasi_dual_corners_.size(); }
-  const std::array<std::size_t, 4>& quasi_dual_corners(std::size_t k) const { return quasi_dual_corners_[k]; }
+  std::size_t number_of_quasi_dual_quads() const { ensure_cells(); return quasi_dual_corners_.size(); }
+  const std::array<std::size_t, 4>& quasi_dual_corners(std::size_t k) const { ensure_cells(); return quasi_dual_corners_[k]; }
   /// The quasi-dual quad holding face f: each cell is split between its two saddles by graph
   /// distance, so the diagonals are the borders of these face sets (mesh edge paths). Each quad
   /// is one connected face set; a quad thinner than a face (a saddle–extremum pair of very low
   /// persistence, which cancellation removes) holds none.
-  std::size_t quasi_dual_quad(std::size_t f) const { return face_quad_[f]; }
-  const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { return quad_faces_[k]; }
+  std::size_t quasi_dual_quad(std::size_t f) const { ensure_cells(); return face_quad_[f]; }
+  const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { ensure_cells(); return quad_faces_[k]; }
 
-  /// Seconds per phase: of the construction, then of the last simplify() (cancellation and the
-  /// rebuilt separatrices, cells and quasi-dual complex).
+  /// Seconds per phase: of the construction, then of the last simplify() or anti_cancel()
+  /// (cancellation and the rebuilt separatrices). Basins, cells and the quasi-dual complex are
+  /// built on first use (their accessors, check_invariants()): `cells` and `quasi_dual` time
+  /// that build. The lazy build makes the accessors unsafe to call concurrently before it.
   const Morse_smale_timings& timings() const { return timings_; }
 
   /// V − E + F of the mesh.
@@ -219,6 +221,7 @@ public:
   /// counting one half, equals the Euler characteristic.
   std::string check_invariants() const
   {
+    ensure_cells();
     const long twice_sum =
       2 * (static_cast<long>(number_of_maxima()) - static_cast<long>(number_of_saddles()) + static_cast<long>(number_of_minima())) +
       (static_cast<long>(number_of_maxima(true)) - static_cast<long>(number_of_saddles(true)) + static_cast<long>(number_of_minima(true)));
@@ -557,6 +560,7 @@ public:
     std::size_t splits = 0;
     for(int round = 0; round < 8; ++round)
     {
+      ensure_cells();
       std::vector<std::size_t> max_valence_of(complex_.number_of_faces(), 0), min_valence_of(complex_.number_of_vertices(), 0);
       for(std::size_t c = 0; c < cell_faces_.size(); ++c)
       {
@@ -723,7 +727,7 @@ private:
   }
 
   // Basins by the gradient forests, then cells = connected face sets of equal (maximum, minimum).
-  void build_cells()
+  void build_cells() const
   {
     const internal::Discrete_gradient& G = gradient_;
     const internal::Triangle_complex& C = complex_;
@@ -846,7 +850,7 @@ private:
 
   // Quasi-dual quads from the four flags at each saddle edge's midpoint, and the face sets:
   // every cell split between its saddles by a multi-source breadth-first search over its faces.
-  void build_quasi_dual()
+  void build_quasi_dual() const
   {
     const internal::Triangle_complex& C = complex_;
     const std::size_t none = internal::no_cell;
@@ -907,15 +911,25 @@ private:
       if(face_quad_[t] != none) quad_faces_[face_quad_[t]].push_back(t);
   }
 
-  // Everything that follows from the gradient, timed.
+  // Everything that follows from the gradient: the separatrices now; the basins, cells and
+  // quasi-dual complex on first use (a construction followed by simplify() builds them once).
   void rebuild(internal::Stopwatch& clock)
   {
     trace_separatrices();
     timings_.separatrices = clock.lap();
+    cells_ready_ = false;
+    timings_.cells = timings_.quasi_dual = 0;
+  }
+
+  void ensure_cells() const
+  {
+    if(cells_ready_) return;
+    internal::Stopwatch clock;
     build_cells();
     timings_.cells = clock.lap();
     build_quasi_dual();
     timings_.quasi_dual = clock.lap();
+    cells_ready_ = true;
   }
 
   // Debug builds (or CGAL_SQ_CHECK_INVARIANTS) check every invariant after each operation.
@@ -953,14 +967,16 @@ private:
   internal::Discrete_gradient gradient_;
   std::vector<std::size_t> minima_, saddles_, maxima_;
   std::vector<Separatrix> separatrices_;
-  std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, flag_cell_, cell_maximum_, cell_minimum_;
-  std::vector<std::vector<std::size_t>> cell_saddles_;
-  std::vector<std::array<std::size_t, 4>> quasi_dual_corners_;
-  Morse_smale_timings timings_;
-  std::vector<std::size_t> face_quad_;
-  std::vector<std::vector<std::size_t>> quad_faces_;
-  std::vector<unsigned char> cell_is_quad_;
-  std::vector<std::vector<std::size_t>> cell_faces_;
+  // built on first use (ensure_cells()), hence mutable
+  mutable bool cells_ready_ = false;
+  mutable std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, flag_cell_, cell_maximum_, cell_minimum_;
+  mutable std::vector<std::vector<std::size_t>> cell_saddles_;
+  mutable std::vector<std::array<std::size_t, 4>> quasi_dual_corners_;
+  mutable Morse_smale_timings timings_;
+  mutable std::vector<std::size_t> face_quad_;
+  mutable std::vector<std::vector<std::size_t>> quad_faces_;
+  mutable std::vector<unsigned char> cell_is_quad_;
+  mutable std::vector<std::vector<std::size_t>> cell_faces_;
   std::vector<Critical_point_type> type_;
   std::vector<Critical_point> critical_points_;
   long euler_characteristic_ = 0;
