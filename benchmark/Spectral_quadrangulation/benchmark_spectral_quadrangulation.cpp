@@ -1,7 +1,8 @@
 // One JSON line per mesh: sizes, seconds for stage 1 (operators), for a band of 16 eigenpairs
 // near the eigenvalue predicted for P = n/25 patches, and for the Morse–Smale complex of the
-// band's eigenfunction nearest that eigenvalue (gradient, separatrices, cells, quasi-dual, then
-// cancellation at 1 % persistence); peak memory.
+// band's eigenfunction nearest that eigenvalue (construction: classification, gradient,
+// separatrices; then cancellation at 1 % persistence with the cells and quasi-dual quads);
+// peak memory.
 // usage: benchmark_spectral_quadrangulation mesh1 [mesh2 ...]
 //        benchmark_spectral_quadrangulation --morse-smale mesh   (the stage's phases for fields
 //        of ~100, ~1000 and ~10000 saddles: eigenfunctions for P = 100, 1000, 10000 patches)
@@ -91,6 +92,7 @@ int main(int argc, char** argv)
       auto t3 = std::chrono::steady_clock::now();
       const std::size_t raw_saddles = msc.saddles().size();
       msc.simplify(0.01);
+      const std::size_t quads = msc.number_of_quasi_dual_quads();   // builds the cells and quads
       auto t4 = std::chrono::steady_clock::now();
       std::cout << "{\"mesh\":\"" << file << "\",\"vertices\":" << mesh.number_of_vertices()
                 << ",\"faces\":" << mesh.number_of_faces() << ",\"patches\":" << patches
@@ -102,9 +104,9 @@ int main(int argc, char** argv)
                 << ",\"seconds_operators\":" << std::chrono::duration<double>(t1 - t0).count()
                 << ",\"seconds_band\":" << std::chrono::duration<double>(t2 - t1).count()
                 << ",\"saddles_raw\":" << raw_saddles << ",\"saddles\":" << msc.saddles().size()
-                << ",\"quasi_dual_quads\":" << msc.number_of_quasi_dual_quads()
+                << ",\"quasi_dual_quads\":" << quads
                 << ",\"seconds_complex\":" << std::chrono::duration<double>(t3 - t2).count()
-                << ",\"seconds_cancellation\":" << std::chrono::duration<double>(t4 - t3).count()
+                << ",\"seconds_simplify_cells_quads\":" << std::chrono::duration<double>(t4 - t3).count()
                 << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
     }
     catch(const std::exception& e)
