@@ -855,11 +855,9 @@ private:
     const internal::Triangle_complex& C = complex_;
     const std::size_t none = internal::no_cell;
     quasi_dual_corners_.clear();
-    std::vector<std::size_t> saddle_index(C.number_of_edges(), none);
     for(std::size_t k = 0; k < saddles_.size(); ++k)
     {
       const std::size_t e = saddles_[k];
-      saddle_index[e] = k;
       const std::size_t a = C.edge_vertices[e][0], b = C.edge_vertices[e][1];
       const std::size_t t0 = C.edge_faces[e][0], t1 = C.edge_faces[e][1];
       const std::size_t M0 = face_basin_[t0], M1 = t1 == none ? none : face_basin_[t1];
@@ -904,7 +902,6 @@ private:
       }
       face_quad_[t] = best;
     }
-    (void)saddle_index;
     make_face_sets_connected(face_quad_);
     quad_faces_.assign(saddles_.size(), {});
     for(std::size_t t = 0; t < C.number_of_faces(); ++t)

@@ -418,7 +418,6 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm, const Vert
                                               const Geometry& geometry, const NamedParameters& np)
 {
   using parameters::get_parameter;
-  typedef boost::graph_traits<TriangleMesh> GT;
   constexpr bool has_direction = !parameters::is_default_parameter<NamedParameters, internal_np::direction_map_t>::value;
   constexpr bool has_sizing = !parameters::is_default_parameter<NamedParameters, internal_np::sizing_map_t>::value;
 
@@ -530,7 +529,6 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm,
 {
   using parameters::choose_parameter;
   using parameters::get_parameter;
-  typedef boost::graph_traits<TriangleMesh> GT;
 
   const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point),
                                     CGAL::get_const_property_map(CGAL::vertex_point, tm));
@@ -538,8 +536,6 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm,
   const auto fim = CGAL::get_initialized_face_index_map(tm, np);
 
   constexpr bool has_metric = !parameters::is_default_parameter<NamedParameters, internal_np::edge_length_map_t>::value;
-  constexpr bool has_direction = !parameters::is_default_parameter<NamedParameters, internal_np::direction_map_t>::value;
-  constexpr bool has_sizing = !parameters::is_default_parameter<NamedParameters, internal_np::sizing_map_t>::value;
 
   // Corner angles and areas come from the points (accurate on needles), or from the lengths
   // of a user metric.
