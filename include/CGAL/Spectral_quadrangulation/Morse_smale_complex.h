@@ -116,7 +116,7 @@ struct Stopwatch
 };
 } // namespace internal
 
-/// The Morse–Smale complex of a field on a triangle mesh (the critical points, for now).
+/// The Morse–Smale complex of a field on a triangle mesh, its cells and its quasi-dual complex.
 /// \tparam TriangleMesh a model of `FaceListGraph`, pure triangle and manifold
 template <class TriangleMesh>
 class Morse_smale_complex
@@ -179,7 +179,7 @@ public:
   const internal::Discrete_gradient& gradient() const { return gradient_; }
 
   /// The minimum whose ascending manifold holds vertex v; the maximum (a face) whose
-  /// descending manifold holds face f (no_cell if its gradient path leaves through the border).
+  /// descending manifold holds face f.
   std::size_t minimum_basin(std::size_t v) const { ensure_cells(); return vertex_basin_[v]; }
   std::size_t maximum_basin(std::size_t f) const { ensure_cells(); return face_basin_[f]; }
 
@@ -216,9 +216,12 @@ public:
   /// V − E + F of the mesh.
   long euler_characteristic() const { return euler_characteristic_; }
 
-  /// Checks the invariants that hold at this stage; returns an empty string when all hold, else
-  /// a description of the first violation. Invariant 1: the Morse sum, border critical points
-  /// counting one half, equals the Euler characteristic.
+  /// Checks the invariants of the complex (ALGORITHMS.md §4.10); returns an empty string when
+  /// all hold, else a description of the first violation: the PL Morse sum (border points one
+  /// half) and the critical cells' sum equal χ; the pairing is consistent; each saddle has two
+  /// descending and one ascending separatrix per face; no ascending separatrix crosses a
+  /// descending one; each face is in one cell, each cell a quad, 2·(interior saddles) + (border
+  /// saddles) cells; quasi-dual corners alternate, V' − E' + F' = χ, each quad connected.
   std::string check_invariants() const
   {
     ensure_cells();
@@ -501,8 +504,9 @@ public:
   /// Persistence simplification: legal saddle–extremum cancellations in increasing order of
   /// persistence |f(saddle) − f(extremum)|, while the persistence is below
   /// `persistence_threshold` × (max f − min f) and there are more than `target_saddles`
-  /// saddles. Cells and separatrices are rebuilt; returns the cancelled persistences, in the
-  /// (non-decreasing) order of cancellation.
+  /// saddles. Only cancellations of the mirrored double are made on a border. Separatrices are
+  /// rebuilt (cells on next use); returns the cancelled persistences, in the (non-decreasing)
+  /// order of cancellation.
   std::vector<double> simplify(double persistence_threshold, std::size_t target_saddles = 0)
   {
     if(!(persistence_threshold >= 0) || !std::isfinite(persistence_threshold))
