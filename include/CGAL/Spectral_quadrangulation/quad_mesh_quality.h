@@ -1,0 +1,192 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Stage 7, public: quality figures of any polygon mesh, for judging a quadrangulation (ours or
+// a peer's): faces by degree, irregular vertices inside and on the border, corner angles,
+// edge-length spread, scaled Jacobians (≤ 0 means a flipped or degenerate corner), Euler
+// characteristic, manifold and closed flags.
+// (The distance to a reference triangle mesh comes with the extraction stage.)
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_QUAD_MESH_QUALITY_H
+#define CGAL_SPECTRAL_QUADRANGULATION_QUAD_MESH_QUALITY_H
+
+#include <CGAL/Spectral_quadrangulation/parameters.h>
+
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/boost/graph/iterator.h>
+#include <CGAL/boost/graph/named_params_helper.h>
+#include <CGAL/number_utils.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <map>
+#include <vector>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+
+/// Quality figures of a polygon mesh; angles in degrees.
+struct Quad_mesh_quality
+{
+  std::size_t vertices = 0, edges = 0, faces = 0;
+  std::map<std::size_t, std::size_t> faces_by_degree;   ///< degree → number of faces
+  std::size_t quads = 0;
+  /// Interior vertices of valence ≠ 4; border vertices of valence ≠ 3 (smooth border) or ≠ 2
+  /// (border corner: incident face angles summing to at most 135°).
+  std::size_t irregular_interior = 0, irregular_boundary = 0;
+  double angle_deviation_mean = 0, angle_deviation_p95 = 0;   ///< |θ − 90°| over quad corners
+  double angle_min = 0, angle_max = 0;                        ///< over quad corners
+  double edge_length_cv = 0;                                  ///< standard deviation / mean
+  double scaled_jacobian_min = 0, scaled_jacobian_p5 = 0, scaled_jacobian_mean = 0;   ///< over quads
+  std::size_t inverted_quads = 0;                             ///< quads with a corner Jacobian ≤ 0
+  long euler_characteristic = 0;
+  bool manifold = true, closed = true;
+};
+
+namespace internal {
+
+inline double percentile(std::vector<double> v, double q)
+{
+  if(v.empty()) return 0.;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = (std::min)(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+} // namespace internal
+
+/// Computes the quality figures of `pm` (any `FaceListGraph`, any face degrees).
+/// Named parameters: `vertex_point_map`, `vertex_index_map`.
+template <class PolygonMesh, class NamedParameters = parameters::Default_named_parameters>
+Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
+                                            const NamedParameters& np = parameters::default_values())
+{
+  using parameters::choose_parameter;
+  using parameters::get_parameter;
+  typedef std::array<double, 3> P3;
+  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point),
+                                    CGAL::get_const_property_map(CGAL::vertex_point, pm));
+  const auto vim = CGAL::get_initialized_vertex_index_map(pm, np);
+  auto point = [&](typename boost::graph_traits<PolygonMesh>::vertex_descriptor v) {
+    const auto& p = get(vpm, v);
+    return P3{CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+  };
+  auto sub = [](const P3& a, const P3& b) { return P3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto dot = [](const P3& a, const P3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto cross = [](const P3& a, const P3& b) {
+    return P3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  auto norm = [&](const P3& a) { return std::sqrt(dot(a, a)); };
+  const double rad_to_deg = 180. / CGAL_PI;
+
+  Quad_mesh_quality q;
+  q.vertices = num_vertices(pm);
+  q.edges = num_edges(pm);
+  q.faces = num_faces(pm);
+  q.euler_characteristic = static_cast<long>(q.vertices) - static_cast<long>(q.edges) + static_cast<long>(q.faces);
+
+  // corner angle sums per vertex (to tell border corners), corner figures per quad
+  std::vector<double> angle_sum(q.vertices, 0.), deviations, angles, jacobians;
+  for(auto f : faces(pm))
+  {
+    std::vector<P3> c;
+    std::vector<std::size_t> ids;
+    for(auto h : CGAL::halfedges_around_face(halfedge(f, pm), pm))
+    {
+      c.push_back(point(target(h, pm)));
+      ids.push_back(get(vim, target(h, pm)));
+    }
+    const std::size_t d = c.size();
+    ++q.faces_by_degree[d];
+    P3 normal{0., 0., 0.};                       // Newell's normal, for non-planar faces too
+    for(std::size_t k = 0; k < d; ++k)
+    {
+      const P3 x = cross(c[k], c[(k + 1) % d]);
+      normal = P3{normal[0] + x[0], normal[1] + x[1], normal[2] + x[2]};
+    }
+    const double nn = norm(normal);
+    double face_jacobian = std::numeric_limits<double>::infinity();
+    for(std::size_t k = 0; k < d; ++k)
+    {
+      const P3 a = sub(c[(k + 1) % d], c[k]), b = sub(c[(k + d - 1) % d], c[k]);
+      const double la = norm(a), lb = norm(b);
+      const double angle = (la > 0 && lb > 0) ? std::atan2(norm(cross(a, b)), dot(a, b)) : 0.;
+      angle_sum[ids[k]] += angle;
+      if(d != 4) continue;
+      angles.push_back(angle * rad_to_deg);
+      deviations.push_back(std::abs(angle * rad_to_deg - 90.));
+      const double j = (la > 0 && lb > 0 && nn > 0) ? dot(cross(a, b), normal) / (la * lb * nn) : 0.;
+      face_jacobian = (std::min)(face_jacobian, j);
+    }
+    if(d == 4)
+    {
+      ++q.quads;
+      jacobians.push_back(face_jacobian);
+      if(!(face_jacobian > 0)) ++q.inverted_quads;
+    }
+  }
+  if(!angles.empty())
+  {
+    q.angle_min = *std::min_element(angles.begin(), angles.end());
+    q.angle_max = *std::max_element(angles.begin(), angles.end());
+    double sum = 0;
+    for(double x : deviations) sum += x;
+    q.angle_deviation_mean = sum / static_cast<double>(deviations.size());
+    q.angle_deviation_p95 = internal::percentile(deviations, 0.95);
+    q.scaled_jacobian_min = *std::min_element(jacobians.begin(), jacobians.end());
+    q.scaled_jacobian_p5 = internal::percentile(jacobians, 0.05);
+    double js = 0;
+    for(double x : jacobians) js += x;
+    q.scaled_jacobian_mean = js / static_cast<double>(jacobians.size());
+  }
+
+  // edge lengths
+  double sum = 0, sum2 = 0;
+  for(auto e : edges(pm))
+  {
+    const double l = norm(sub(point(target(halfedge(e, pm), pm)), point(source(halfedge(e, pm), pm))));
+    sum += l;
+    sum2 += l * l;
+  }
+  if(q.edges > 0)
+  {
+    const double mean = sum / static_cast<double>(q.edges);
+    const double var = (std::max)(0., sum2 / static_cast<double>(q.edges) - mean * mean);
+    q.edge_length_cv = mean > 0 ? std::sqrt(var) / mean : 0.;
+  }
+
+  // valences, border, manifoldness (one fan per vertex)
+  std::vector<std::size_t> incoming(q.vertices, 0);
+  for(auto h : halfedges(pm)) ++incoming[get(vim, target(h, pm))];
+  for(auto v : vertices(pm))
+  {
+    if(halfedge(v, pm) == boost::graph_traits<PolygonMesh>::null_halfedge()) { q.manifold = false; continue; }
+    std::size_t valence = 0, border = 0;
+    for(auto h : CGAL::halfedges_around_target(v, pm))
+    {
+      ++valence;
+      if(is_border(h, pm)) ++border;
+    }
+    if(valence != incoming[get(vim, v)] || border > 1) q.manifold = false;
+    if(border == 0)
+    {
+      if(valence != 4) ++q.irregular_interior;
+    }
+    else
+    {
+      q.closed = false;
+      const bool corner = angle_sum[get(vim, v)] * rad_to_deg <= 135.;
+      if(valence != (corner ? 2u : 3u)) ++q.irregular_boundary;
+    }
+  }
+  return q;
+}
+
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif
