@@ -156,3 +156,25 @@ BOOST_AUTO_TEST_CASE(same_figures_on_polyhedron)
   BOOST_TEST(a.scaled_jacobian_min == b.scaled_jacobian_min, boost::test_tools::tolerance(1e-12));
   BOOST_TEST(a.edge_length_cv == b.edge_length_cv, boost::test_tools::tolerance(1e-12));
 }
+
+BOOST_AUTO_TEST_CASE(distance_to_a_reference)
+{
+  // the quad grid against its own triangulation: zero; against the grid lifted by 0.1: 0.1 / diagonal
+  const Mesh quads = quad_grid(4, 4);
+  Mesh triangles = quad_grid(4, 4);
+  CGAL::Polygon_mesh_processing::triangulate_faces(triangles);
+  const SQ::Quad_mesh_quality same = SQ::compute_quad_mesh_quality_with_reference(quads, triangles);
+  BOOST_TEST(same.hausdorff_relative <= 1e-12);
+  BOOST_TEST(same.mean_distance_relative <= 1e-12);
+  Mesh lifted = triangles;
+  for(auto v : lifted.vertices())
+  {
+    const Point& p = lifted.point(v);
+    lifted.point(v) = Point(p.x(), p.y(), 0.1);
+  }
+  const SQ::Quad_mesh_quality off = SQ::compute_quad_mesh_quality_with_reference(quads, lifted);
+  const double diagonal = std::sqrt(4. * 4. + 4. * 4.);
+  BOOST_TEST(off.hausdorff_relative == 0.1 / diagonal, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(off.mean_distance_relative == 0.1 / diagonal, boost::test_tools::tolerance(1e-9));
+  BOOST_TEST(std::isnan(SQ::compute_quad_mesh_quality(quads).hausdorff_relative));
+}

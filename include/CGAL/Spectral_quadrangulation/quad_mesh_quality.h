@@ -4,13 +4,22 @@
 // Stage 7, public: quality figures of any polygon mesh, for judging a quadrangulation (ours or
 // a peer's): faces by degree, irregular vertices inside and on the border, corner angles,
 // edge-length spread, scaled Jacobians (≤ 0 means a flipped or degenerate corner), Euler
-// characteristic, manifold and closed flags.
-// (The distance to a reference triangle mesh comes with the extraction stage.)
+// characteristic, manifold and closed flags; with a reference triangle mesh, the two-sided
+// Hausdorff and mean distances to it, relative to its bounding-box diagonal.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_QUAD_MESH_QUALITY_H
 #define CGAL_SPECTRAL_QUADRANGULATION_QUAD_MESH_QUALITY_H
 
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/distance.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
 #include <CGAL/boost/graph/named_params_helper.h>
@@ -21,7 +30,9 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <iterator>
 #include <map>
+#include <utility>
 #include <vector>
 
 namespace CGAL {
@@ -43,6 +54,9 @@ struct Quad_mesh_quality
   std::size_t inverted_quads = 0;                             ///< quads with a corner Jacobian ≤ 0
   long euler_characteristic = 0;
   bool manifold = true, closed = true;
+  /// Two-sided distances to the reference mesh / its bounding-box diagonal (NaN without one).
+  double hausdorff_relative = std::numeric_limits<double>::quiet_NaN();
+  double mean_distance_relative = std::numeric_limits<double>::quiet_NaN();
 };
 
 namespace internal {
@@ -55,6 +69,41 @@ inline double percentile(std::vector<double> v, double q)
   const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
   const std::size_t hi = (std::min)(lo + 1, v.size() - 1);
   return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+typedef CGAL::Exact_predicates_inexact_constructions_kernel Distance_kernel;
+typedef CGAL::Surface_mesh<Distance_kernel::Point_3> Distance_mesh;
+
+/// A triangulated copy of any polygon mesh, for distance queries.
+template <class PolygonMesh, class VertexPointMap>
+Distance_mesh triangulated_copy(const PolygonMesh& pm, const VertexPointMap& vpm)
+{
+  Distance_mesh out;
+  CGAL::copy_face_graph(pm, out, CGAL::parameters::vertex_point_map(vpm));
+  CGAL::Polygon_mesh_processing::triangulate_faces(out);
+  return out;
+}
+
+/// Maximum and mean distance from points sampled on `from` (fixed seed: deterministic) to `to`.
+inline std::pair<double, double> one_sided_distance(const Distance_mesh& from, const Distance_mesh& to)
+{
+  typedef CGAL::AABB_face_graph_triangle_primitive<Distance_mesh> Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<Distance_kernel, Primitive>> Tree;
+  std::vector<Distance_kernel::Point_3> samples;
+  const std::size_t n = (std::max)(std::size_t(20000), 20 * static_cast<std::size_t>(num_faces(from)));
+  CGAL::Polygon_mesh_processing::sample_triangle_mesh(
+    from, std::back_inserter(samples),
+    CGAL::parameters::random_seed(1).number_of_points_on_faces(n).use_random_uniform_sampling(true));
+  Tree tree(faces(to).first, faces(to).second, to);
+  tree.accelerate_distance_queries();
+  double max_d = 0, sum = 0;
+  for(const auto& p : samples)
+  {
+    const double d = std::sqrt(CGAL::to_double(tree.squared_distance(p)));
+    max_d = (std::max)(max_d, d);
+    sum += d;
+  }
+  return {max_d, samples.empty() ? 0. : sum / static_cast<double>(samples.size())};
 }
 
 } // namespace internal
@@ -183,6 +232,30 @@ Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
       if(valence != (corner ? 2u : 3u)) ++q.irregular_boundary;
     }
   }
+  return q;
+}
+
+/// The quality figures of `pm` (as compute_quad_mesh_quality()) and its two-sided Hausdorff and
+/// mean distances to the polygon mesh `reference` (sampled on both, deterministic), relative
+/// to the reference's bounding-box diagonal. `np` applies to `pm`; `reference` uses its points.
+template <class PolygonMesh, class ReferenceMesh, class NamedParameters = parameters::Default_named_parameters>
+Quad_mesh_quality compute_quad_mesh_quality_with_reference(const PolygonMesh& pm, const ReferenceMesh& reference,
+                                                           const NamedParameters& np = parameters::default_values())
+{
+  Quad_mesh_quality q = compute_quad_mesh_quality(pm, np);
+  if(num_faces(pm) == 0 || num_faces(reference) == 0) return q;
+  const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
+                                                CGAL::get_const_property_map(CGAL::vertex_point, pm));
+  const internal::Distance_mesh a = internal::triangulated_copy(pm, vpm);
+  const internal::Distance_mesh b =
+    internal::triangulated_copy(reference, CGAL::get_const_property_map(CGAL::vertex_point, reference));
+  const CGAL::Bbox_3 box = CGAL::Polygon_mesh_processing::bbox(b);
+  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                    CGAL::square(box.zmax() - box.zmin()));
+  if(!(diagonal > 0)) return q;
+  const auto ab = internal::one_sided_distance(a, b), ba = internal::one_sided_distance(b, a);
+  q.hausdorff_relative = (std::max)(ab.first, ba.first) / diagonal;
+  q.mean_distance_relative = 0.5 * (ab.second + ba.second) / diagonal;
   return q;
 }
 
