@@ -375,7 +375,7 @@ private:
   }
 
   // The descending gradient path from vertex v (to a minimum) and the ascending one from face
-  // t (to a maximum face, or into the border: extremum no_cell).
+  // t (to a maximum face: no face is paired with a border edge, so it never leaves the mesh).
   Separatrix descending_path(std::size_t saddle, std::size_t v) const
   {
     Separatrix s{saddle, false, {v}, internal::no_cell};
@@ -393,7 +393,7 @@ private:
       const std::size_t u = s.cells.back();
       if(gradient_.is_critical_face(u)) { s.extremum = u; break; }
       const std::size_t next = complex_.other_face(gradient_.face_edge[u], u);
-      if(next == internal::no_cell) break;      // the path runs into the border
+      if(next == internal::no_cell) break;      // cannot happen (border edges pair with vertices); check_invariants() would say
       s.cells.push_back(next);
     }
     return s;

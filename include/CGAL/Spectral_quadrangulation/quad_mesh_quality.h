@@ -10,6 +10,7 @@
 #define CGAL_SPECTRAL_QUADRANGULATION_QUAD_MESH_QUALITY_H
 
 #include <CGAL/Spectral_quadrangulation/parameters.h>
+#include <CGAL/Spectral_quadrangulation/internal/check_input.h>
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
@@ -209,19 +210,14 @@ Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
   }
 
   // valences, border, manifoldness (one fan per vertex)
-  std::vector<std::size_t> incoming(q.vertices, 0);
-  for(auto h : halfedges(pm)) ++incoming[get(vim, target(h, pm))];
+  const std::vector<std::size_t> incoming = internal::incoming_halfedges(pm, vim);
   for(auto v : vertices(pm))
   {
     if(halfedge(v, pm) == boost::graph_traits<PolygonMesh>::null_halfedge()) { q.manifold = false; continue; }
-    std::size_t valence = 0, border = 0;
-    for(auto h : CGAL::halfedges_around_target(v, pm))
-    {
-      ++valence;
-      if(is_border(h, pm)) ++border;
-    }
-    if(valence != incoming[get(vim, v)] || border > 1) q.manifold = false;
-    if(border == 0)
+    const internal::Vertex_fan fan = internal::walk_fan(v, pm);
+    const std::size_t valence = fan.size;
+    if(!fan.manifold(incoming[get(vim, v)])) q.manifold = false;
+    if(fan.border == 0)
     {
       if(valence != 4) ++q.irregular_interior;
     }

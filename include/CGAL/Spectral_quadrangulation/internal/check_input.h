@@ -27,6 +27,36 @@ namespace internal {
 /// (the sine of their smallest angle is about 2·this). Needles and slivers above it are accepted.
 constexpr double degenerate_face_ratio = 1e-12;
 
+/// The fan of halfedges walked around a vertex: its size and how many of them are border
+/// halfedges. A vertex is manifold iff the walk sees every halfedge ending at it (its count in
+/// `incoming_halfedges`) and meets the border at most once; then `size` is its valence.
+struct Vertex_fan
+{
+  std::size_t size = 0, border = 0;
+  bool manifold(std::size_t incoming) const { return size == incoming && border <= 1; }
+};
+
+template <class PolygonMesh>
+Vertex_fan walk_fan(typename boost::graph_traits<PolygonMesh>::vertex_descriptor v, const PolygonMesh& pm)
+{
+  Vertex_fan fan;
+  for(auto h : CGAL::halfedges_around_target(v, pm))
+  {
+    ++fan.size;
+    if(is_border(h, pm)) ++fan.border;
+  }
+  return fan;
+}
+
+/// Number of halfedges ending at each vertex, over the whole mesh (the walk sees one fan only).
+template <class PolygonMesh, class VertexIndexMap>
+std::vector<std::size_t> incoming_halfedges(const PolygonMesh& pm, const VertexIndexMap& vim)
+{
+  std::vector<std::size_t> incoming(num_vertices(pm), 0);
+  for(auto h : halfedges(pm)) ++incoming[get(vim, target(h, pm))];
+  return incoming;
+}
+
 [[noreturn]] inline void throw_invalid_input(const std::string& what)
 {
   throw Invalid_input("Spectral_quadrangulation: " + what);
@@ -57,17 +87,10 @@ void check_mesh_connectivity(const TriangleMesh& tm, const VertexIndexMap& vim, 
 
   // A manifold vertex has one umbrella: its CCW walk reaches every halfedge that ends at it,
   // and it meets the border at most once.
-  std::vector<std::size_t> incoming(num_vertices(tm), 0);
-  for(auto h : halfedges(tm)) ++incoming[get(vim, target(h, tm))];
+  const std::vector<std::size_t> incoming = incoming_halfedges(tm, vim);
   for(auto v : vertices(tm))
   {
-    std::size_t walked = 0, border = 0;
-    for(auto h : CGAL::halfedges_around_target(v, tm))
-    {
-      ++walked;
-      if(is_border(h, tm)) ++border;
-    }
-    if(walked != incoming[get(vim, v)] || border > 1)
+    if(!walk_fan(v, tm).manifold(incoming[get(vim, v)]))
       throw_invalid_input("vertex " + std::to_string(get(vim, v)) +
                           " is non-manifold (its incident faces form more than one fan)");
   }
