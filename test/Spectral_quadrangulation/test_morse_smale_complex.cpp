@@ -6,7 +6,7 @@
 #define CGAL_SQ_CHECK_EVERY_STEP
 #include <boost/test/unit_test.hpp>
 
-#include "test_meshes.h"
+#include "test_fields.h"
 
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/write_complex.h>
@@ -24,71 +24,6 @@
 namespace SQ = CGAL::Spectral_quadrangulation;
 using namespace sq_test;
 typedef SQ::Morse_smale_complex<Mesh> MSC;
-
-namespace {
-
-// a generic rotation, so that no analytic critical point or nodal line meets a vertex
-Point rotated(const Point& p)
-{
-  const double a = 0.3, b = 0.7, c = 1.1;
-  const double x1 = std::cos(a) * p.x() - std::sin(a) * p.y(), y1 = std::sin(a) * p.x() + std::cos(a) * p.y();
-  const double y2 = std::cos(b) * y1 - std::sin(b) * p.z(), z2 = std::sin(b) * y1 + std::cos(b) * p.z();
-  const double x3 = std::cos(c) * x1 + std::sin(c) * z2, z3 = -std::sin(c) * x1 + std::cos(c) * z2;
-  return Point(x3, y2, z3);
-}
-
-template <class F>
-Eigen::VectorXd sample(const Mesh& m, F f)
-{
-  Eigen::VectorXd v(m.number_of_vertices());
-  for(auto x : m.vertices()) v[x] = f(m.point(x));
-  return v;
-}
-
-// Huang et al. Figure 2: cos πx cos πy on the flat torus [0,2)², sampled at (i + ½)h so that the
-// analytic critical points fall between vertices (the mesh is flat_torus(N, N, 2/N))
-Eigen::VectorXd figure_2_field(int N, double eps = 0., unsigned seed = 0)
-{
-  const double h = 2. / N;
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> noise(-1., 1.);
-  Eigen::VectorXd f(N * N);
-  for(int v = 0; v < N * N; ++v)
-  {
-    const int i = v % N, j = v / N;
-    f[v] = std::cos(CGAL_PI * (i + 0.5) * h) * std::cos(CGAL_PI * (j + 0.5) * h) + eps * noise(rng);
-  }
-  return f;
-}
-
-// f = Σ random smooth modes of low frequency (a "random smooth field")
-Eigen::VectorXd random_field(const Mesh& m, std::mt19937& rng, int modes = 5)
-{
-  std::normal_distribution<double> g(0., 1.);
-  Eigen::VectorXd f = Eigen::VectorXd::Zero(m.number_of_vertices());
-  CGAL::Bbox_3 box;
-  for(auto v : m.vertices()) box += m.point(v).bbox();
-  const double size = std::max({box.xmax() - box.xmin(), box.ymax() - box.ymin(), box.zmax() - box.zmin()});
-  for(int k = 0; k < modes; ++k)
-  {
-    const double kx = g(rng) * 6 / size, ky = g(rng) * 6 / size, kz = g(rng) * 6 / size, phase = g(rng), amp = g(rng);
-    for(auto v : m.vertices())
-    {
-      const Point& p = m.point(v);
-      f[v] += amp * std::cos(kx * p.x() + ky * p.y() + kz * p.z() + phase);
-    }
-  }
-  return f;
-}
-
-Mesh read(const std::string& file)
-{
-  Mesh m;
-  BOOST_TEST_REQUIRE(CGAL::IO::read_polygon_mesh(file, m), "reading " << file);
-  return m;
-}
-
-} // namespace
 
 BOOST_AUTO_TEST_SUITE(critical_points)
 

@@ -1,0 +1,422 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Stage 5b: the globally smooth parameterization over a quad layout (ALGORITHMS.md §5.2).
+// Every vertex has one uv in a home chart; a face sees it through the transition from that
+// chart to its own patch's chart, composed across the sides met walking around the vertex.
+// The Dirichlet energy of the piecewise-linear map is minimised in one SPD solve: nodes are
+// fixed at their patch corners, feature vertices are interpolated by arc length between the
+// nodes of their side (Huang et al. 2008 §4, "edge constraints"), border vertices slide along
+// their side (or are fixed by arc length), every other vertex is free, so patch sides are not
+// pinned to the jagged mesh paths of the layout. Transitions are isometries, so the minimiser
+// does not depend on the home charts (Dong et al. 2006's vertex swapping is only relabelling).
+//
+// Every face is checked for a positive signed area in its chart; when one fails, the solve is
+// repeated with clamped, then uniform weights, and the result says which weights were used and
+// how many faces are still flipped: never silent.
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_PARAMETERIZATION_H
+#define CGAL_SPECTRAL_QUADRANGULATION_PARAMETERIZATION_H
+
+#include <CGAL/Spectral_quadrangulation/Quad_layout.h>
+#include <CGAL/Spectral_quadrangulation/Solver_traits.h>
+#include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/internal/Vertex_umbrellas.h>
+#include <CGAL/Spectral_quadrangulation/parameters.h>
+
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/boost/graph/iterator.h>
+#include <CGAL/Named_function_parameters.h>
+#include <CGAL/boost/graph/named_params_helper.h>
+
+#include <Eigen/Sparse>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+
+/// A feature line the parameterization must follow: the vertex path, from the first corner of
+/// layout side `side` to its last, maps onto that side of the chart by arc length.
+struct Feature_constraint
+{
+  std::size_t side = Quad_layout::none;
+  std::vector<std::size_t> vertices;
+};
+
+/// Per-face geometry the parameterization and the extraction need, read once from the mesh.
+struct Layout_geometry
+{
+  std::vector<std::array<double, 3>> cotangent;   // per face, at corner v_k
+  std::vector<double> edge_length;                 // per edge of the complex
+  std::vector<std::array<double, 3>> point;        // per vertex (empty with a metric only)
+};
+
+/// Reads corner cotangents, edge lengths and points through the same index maps the layout's
+/// complex was built with (`vertex_point_map`, or `edge_length_map` for an intrinsic metric).
+template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
+Layout_geometry make_layout_geometry(const TriangleMesh& tm, const NamedParameters& np = parameters::default_values())
+{
+  using parameters::choose_parameter;
+  using parameters::get_parameter;
+  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+  const auto eim = CGAL::get_initialized_edge_index_map(tm, np);
+  const auto fim = CGAL::get_initialized_face_index_map(tm, np);
+  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point), get_const_property_map(vertex_point, tm));
+  Layout_geometry G;
+  G.cotangent.resize(num_faces(tm));
+  G.edge_length.resize(num_edges(tm));
+  auto read = [&](const auto& geometry) {
+    for(auto f : faces(tm))
+    {
+      std::array<typename boost::graph_traits<TriangleMesh>::halfedge_descriptor, 3> h;
+      int k = 0;
+      for(auto g : CGAL::halfedges_around_face(halfedge(f, tm), tm)) h[k++] = g;
+      for(k = 0; k < 3; ++k)
+      {
+        double twice_area, dot;
+        geometry.corner(h[(k + 1) % 3], twice_area, dot);     // corner at v_k = source(h_{k+1})
+        G.cotangent[get(fim, f)][k] = twice_area > 0 ? dot / twice_area : 0.;
+      }
+    }
+    for(auto e : edges(tm)) G.edge_length[get(eim, e)] = geometry.length(halfedge(e, tm));
+  };
+  constexpr bool has_metric = !parameters::is_default_parameter<NamedParameters, internal_np::edge_length_map_t>::value;
+  if constexpr(has_metric)
+    read(internal::Metric_geometry<TriangleMesh, std::decay_t<decltype(get_parameter(np, internal_np::edge_length_map))>>(
+      tm, get_parameter(np, internal_np::edge_length_map)));
+  else
+  {
+    const internal::Point_geometry<TriangleMesh, std::decay_t<decltype(vpm)>> geometry(tm, vpm);
+    read(geometry);
+    G.point.resize(num_vertices(tm));
+    for(auto v : vertices(tm)) G.point[get(vim, v)] = geometry.point(v);
+  }
+  return G;
+}
+
+/// Weights of the Dirichlet energy, in the order the remedies try them.
+enum class Parameterization_weights { cotangent, clamped_cotangent, uniform };
+
+/// The result: uv of every face corner in its patch's chart (half-edge 3t + k: vertex v_k of
+/// face t), each vertex's home chart and the transition from it to every face around it.
+struct Seamless_parameterization
+{
+  std::vector<std::array<double, 2>> corner_uv;
+  std::vector<Chart_transition> corner_transition;   // home chart of v_k → chart of face t
+  std::vector<std::size_t> home_patch;                // per vertex (nodes: their first face's)
+  std::vector<std::array<double, 2>> uv;              // per vertex, in its home chart
+  double energy = 0;                                  // Dirichlet energy with the weights used
+  std::size_t flipped_faces = 0;                      // signed area ≤ 0 in the chart
+  std::size_t unconstrained_feature_vertices = 0;     // too far from their side to constrain
+  Parameterization_weights weights = Parameterization_weights::cotangent;
+  std::size_t unknowns = 0;
+  double seconds = 0;
+
+  double signed_area(std::size_t t) const
+  {
+    const auto& a = corner_uv[3 * t];
+    const auto& b = corner_uv[3 * t + 1];
+    const auto& c = corner_uv[3 * t + 2];
+    return 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
+  }
+};
+
+namespace internal {
+
+// One vertex's home position: u = a + B s, s its 0, 1 or 2 unknowns.
+struct Vertex_dofs
+{
+  int count = 2;
+  std::array<double, 2> a{{0., 0.}};
+  std::array<std::array<double, 2>, 2> B{{{{1., 0.}}, {{0., 1.}}}};   // columns
+  std::size_t offset = 0;
+};
+
+} // namespace internal
+
+/// Computes the seamless parameterization of `layout` (valid, with its subdivision set).
+/// `geometry` comes from make_layout_geometry() on the same mesh and index maps.
+/// Named parameters: `sparse_linear_solver` (SPD solver traits).
+/// \param fix_border true: border vertices are fixed by arc length; false: they slide.
+/// \throws Invalid_input if the layout is not valid or a feature constraint does not match it.
+template <class NamedParameters = parameters::Default_named_parameters>
+Seamless_parameterization compute_seamless_parameterization(const Quad_layout& layout, const Layout_geometry& geometry,
+                                                            const std::vector<Feature_constraint>& features = {},
+                                                            bool fix_border = false,
+                                                            const NamedParameters& np = parameters::default_values())
+{
+  const auto clock_start = std::chrono::steady_clock::now();
+  if(!layout.is_valid()) internal::throw_invalid_input(layout.error());
+  const internal::Triangle_complex& C = layout.complex();
+  const Triangle_halfedges& HE = layout.halfedges();
+  const std::size_t V = C.number_of_vertices(), F = C.number_of_faces(), none = Quad_layout::none;
+  Seamless_parameterization S;
+  S.corner_uv.assign(3 * F, {0., 0.});
+  S.corner_transition.assign(3 * F, Chart_transition());
+  S.home_patch.assign(V, none);
+  S.uv.assign(V, {0., 0.});
+
+  // constraints: features (fixed by arc length) and border sides (fixed or sliding)
+  std::vector<internal::Vertex_dofs> dofs(V);
+  std::vector<std::size_t> wanted_home(V, none), constraint_side(V, none);
+  auto fix_on_side = [&](std::size_t side, const std::vector<std::size_t>& path, std::vector<double> length) {
+    const Quad_layout::Side& s = layout.side(side);
+    const auto A = layout.corner_uv(s.patch, s.index), B = layout.corner_uv(s.patch, s.index + 1);
+    double total = 0;
+    for(double l : length) total += l;
+    double run = 0;
+    for(std::size_t i = 1; i + 1 < path.size(); ++i)
+    {
+      run += length[i - 1];
+      const double tau = total > 0 ? run / total : double(i) / double(path.size() - 1);
+      const std::size_t v = path[i];
+      if(layout.is_node(v)) continue;
+      dofs[v].count = 0;
+      dofs[v].a = {A[0] + tau * (B[0] - A[0]), A[1] + tau * (B[1] - A[1])};
+      wanted_home[v] = s.patch;
+      constraint_side[v] = side;
+    }
+  };
+  auto edge_between = [&](std::size_t a, std::size_t b) {
+    for(std::size_t e : C.vertex_edges[a])
+      if(C.other_vertex(e, a) == b) return e;
+    return none;
+  };
+  for(std::size_t s = 0; s < layout.number_of_sides(); ++s)
+  {
+    const Quad_layout::Side& side = layout.side(s);
+    if(side.twin != none) continue;
+    if(fix_border)
+    {
+      std::vector<std::size_t> path{C.face_vertices[side.halfedges.front() / 3][(side.halfedges.front() + 2) % 3]};
+      std::vector<double> length;
+      for(std::size_t h : side.halfedges)
+      {
+        path.push_back(C.face_vertices[h / 3][h % 3]);
+        length.push_back(geometry.edge_length[C.face_edges[h / 3][h % 3]]);
+      }
+      fix_on_side(s, path, length);
+    }
+    else
+    {
+      const double W = layout.patch(side.patch).width, H = layout.patch(side.patch).height;
+      for(std::size_t i = 0; i + 1 < side.halfedges.size(); ++i)
+      {
+        const std::size_t h = side.halfedges[i], v = C.face_vertices[h / 3][h % 3];
+        internal::Vertex_dofs& d = dofs[v];
+        d.count = 1;
+        const bool along_u = side.index % 2 == 0;
+        d.B[0] = along_u ? std::array<double, 2>{1., 0.} : std::array<double, 2>{0., 1.};
+        d.a = side.index == 0 ? std::array<double, 2>{0., 0.}
+            : side.index == 1 ? std::array<double, 2>{W, 0.}
+            : side.index == 2 ? std::array<double, 2>{0., H}
+                              : std::array<double, 2>{0., 0.};
+        wanted_home[v] = side.patch;
+      }
+    }
+  }
+  for(const Feature_constraint& fc : features)
+  {
+    if(fc.side >= layout.number_of_sides() || fc.vertices.size() < 2)
+      internal::throw_invalid_input("feature constraint on a side that does not exist");
+    const Quad_layout::Side& side = layout.side(fc.side);
+    const Quad_layout::Patch& P = layout.patch(side.patch);
+    if(fc.vertices.front() != P.corners[side.index] || fc.vertices.back() != P.corners[(side.index + 1) % 4])
+      internal::throw_invalid_input("feature constraint of side " + std::to_string(fc.side) +
+                                    " does not run between the side's corners");
+    std::vector<double> length;
+    for(std::size_t i = 0; i + 1 < fc.vertices.size(); ++i)
+    {
+      const std::size_t e = edge_between(fc.vertices[i], fc.vertices[i + 1]);
+      if(e == none) internal::throw_invalid_input("feature constraint: vertices " + std::to_string(fc.vertices[i]) +
+                                                  " and " + std::to_string(fc.vertices[i + 1]) + " are not adjacent");
+      length.push_back(geometry.edge_length[e]);
+    }
+    fix_on_side(fc.side, fc.vertices, length);
+  }
+
+  // transitions around every vertex, rooted at its home chart
+  std::vector<std::size_t> fan;
+  std::vector<Chart_transition> T;
+  for(std::size_t v = 0; v < V; ++v)
+  {
+    if(HE.vertex_corner[v] == none) continue;
+    fan.clear();
+    const bool border = HE.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
+    T.assign(1, Chart_transition());
+    auto step = [&](std::size_t i, const Chart_transition& Ti) {
+      const std::size_t h_next = HE.opposite[Triangle_halfedges::next(fan[i])];
+      const std::size_t s = layout.halfedge_side(h_next);
+      return s == none ? Ti : layout.side(s).from_twin * Ti;
+    };
+    for(std::size_t i = 0; i + 1 < fan.size(); ++i) T.push_back(step(i, T[i]));
+    if(!border && !layout.is_node(v))
+    {
+      const Chart_transition loop = step(fan.size() - 1, T.back());
+      if(!loop.is_identity())
+        throw Quadrangulation_failure("parameterization: the transitions do not close up around vertex " + std::to_string(v));
+    }
+    std::size_t root = 0;
+    if(wanted_home[v] != none)
+    {
+      root = fan.size();
+      for(std::size_t i = 0; i < fan.size() && root == fan.size(); ++i)
+        if(layout.face_patch(fan[i] / 3) == wanted_home[v]) root = i;
+      const std::size_t twin = constraint_side[v] == none ? none : layout.side(constraint_side[v]).twin;
+      if(root == fan.size() && twin != none)
+      {
+        // a feature vertex on the neighbour's side of its side: the constraint in that chart
+        for(std::size_t i = 0; i < fan.size() && root == fan.size(); ++i)
+          if(layout.face_patch(fan[i] / 3) == layout.side(twin).patch) root = i;
+        if(root != fan.size()) dofs[v].a = layout.side(constraint_side[v]).from_twin.inverse()(dofs[v].a);
+      }
+      if(root == fan.size())
+      {
+        // a feature vertex on neither side of its side: leave it free, and say so
+        ++S.unconstrained_feature_vertices;
+        dofs[v] = internal::Vertex_dofs();
+        root = 0;
+      }
+    }
+    const Chart_transition to_root = T[root].inverse();
+    S.home_patch[v] = layout.face_patch(fan[root] / 3);
+    for(std::size_t i = 0; i < fan.size(); ++i) S.corner_transition[fan[i]] = T[i] * to_root;
+    if(layout.is_node(v)) dofs[v].count = 0;
+  }
+
+  // nodes: fixed per face corner at their patch corner
+  auto node_uv = [&](std::size_t h) {
+    const std::size_t p = layout.face_patch(h / 3), v = C.face_vertices[h / 3][h % 3];
+    const Quad_layout::Patch& P = layout.patch(p);
+    for(int k = 0; k < 4; ++k)
+      if(P.corners[k] == v) return layout.corner_uv(p, k);
+    throw Quadrangulation_failure("parameterization: node " + std::to_string(v) + " is not a corner of patch " +
+                                  std::to_string(p));
+  };
+
+  std::size_t n = 0;
+  for(std::size_t v = 0; v < V; ++v) { dofs[v].offset = n; n += static_cast<std::size_t>(dofs[v].count); }
+  S.unknowns = n;
+
+  // û = c + G s for the corner at half-edge h (G: 2 × count)
+  auto corner_affine = [&](std::size_t h, std::array<double, 2>& c, std::array<std::array<double, 2>, 2>& G) {
+    const std::size_t v = C.face_vertices[h / 3][h % 3];
+    if(layout.is_node(v)) { c = node_uv(h); return; }
+    const Chart_transition& phi = S.corner_transition[h];
+    c = phi(dofs[v].a);
+    for(int j = 0; j < dofs[v].count; ++j) G[j] = Chart_transition::rotate(phi.r, dofs[v].B[j]);
+  };
+
+  // edge weights: ½ (cot α + cot β)
+  std::vector<double> cot_weight(C.number_of_edges(), 0.);
+  for(std::size_t t = 0; t < F; ++t)
+    for(std::size_t k = 0; k < 3; ++k)
+      cot_weight[C.face_edges[t][k]] += 0.5 * geometry.cotangent[t][(k + 1) % 3];   // edge k is opposite v_{k+1}
+  double mean_abs = 0;
+  for(double w : cot_weight) mean_abs += std::abs(w);
+  mean_abs = cot_weight.empty() ? 1. : mean_abs / static_cast<double>(cot_weight.size());
+
+  auto solver = internal::make_spd_solver(np);
+  for(Parameterization_weights weights : {Parameterization_weights::cotangent, Parameterization_weights::clamped_cotangent,
+                                          Parameterization_weights::uniform})
+  {
+    std::vector<double> w(cot_weight);
+    for(double& x : w)
+      x = weights == Parameterization_weights::uniform ? 1.
+        : weights == Parameterization_weights::clamped_cotangent ? (std::max)(x, 1e-2 * mean_abs) : x;
+    std::vector<Eigen::Triplet<double>> triplets;
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+    {
+      const std::size_t t = C.edge_faces[e][0];
+      std::size_t k = 0;
+      while(C.face_edges[t][k] != e) ++k;
+      const std::size_t hi = 3 * t + (k + 2) % 3, hj = 3 * t + k;   // corners at v_{k−1} and v_k
+      const std::size_t vi = C.face_vertices[t][(k + 2) % 3], vj = C.face_vertices[t][k];
+      std::array<double, 2> ci, cj;
+      std::array<std::array<double, 2>, 2> Gi{}, Gj{};
+      corner_affine(hi, ci, Gi);
+      corner_affine(hj, cj, Gj);
+      const int ni = layout.is_node(vi) ? 0 : dofs[vi].count, nj = layout.is_node(vj) ? 0 : dofs[vj].count;
+      const double d[2] = {ci[0] - cj[0], ci[1] - cj[1]};
+      // r = Gi si − Gj sj + d; E += w |r|²
+      auto dot = [](const std::array<double, 2>& x, const std::array<double, 2>& y) { return x[0] * y[0] + x[1] * y[1]; };
+      for(int a = 0; a < ni; ++a)
+      {
+        const auto ia = static_cast<Eigen::Index>(dofs[vi].offset + a);
+        b[ia] -= w[e] * (Gi[a][0] * d[0] + Gi[a][1] * d[1]);
+        for(int c = 0; c < ni; ++c)
+          triplets.emplace_back(ia, static_cast<Eigen::Index>(dofs[vi].offset + c), w[e] * dot(Gi[a], Gi[c]));
+        for(int c = 0; c < nj; ++c)
+          triplets.emplace_back(ia, static_cast<Eigen::Index>(dofs[vj].offset + c), -w[e] * dot(Gi[a], Gj[c]));
+      }
+      for(int a = 0; a < nj; ++a)
+      {
+        const auto ja = static_cast<Eigen::Index>(dofs[vj].offset + a);
+        b[ja] += w[e] * (Gj[a][0] * d[0] + Gj[a][1] * d[1]);
+        for(int c = 0; c < nj; ++c)
+          triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vj].offset + c), w[e] * dot(Gj[a], Gj[c]));
+        for(int c = 0; c < ni; ++c)
+          triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vi].offset + c), -w[e] * dot(Gj[a], Gi[c]));
+      }
+    }
+    Eigen::VectorXd s;
+    if(n > 0)
+    {
+      Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+      A.setFromTriplets(triplets.begin(), triplets.end());
+      solver.factor(A, "parameterization system");
+      s = solver.solve(b);
+    }
+    // corner uvs, energy, signed areas
+    S.weights = weights;
+    S.energy = 0;
+    for(std::size_t h = 0; h < 3 * F; ++h)
+    {
+      std::array<double, 2> c;
+      std::array<std::array<double, 2>, 2> G{};
+      corner_affine(h, c, G);
+      const std::size_t v = C.face_vertices[h / 3][h % 3];
+      const int nv = layout.is_node(v) ? 0 : dofs[v].count;
+      for(int a = 0; a < nv; ++a)
+      {
+        const double x = s[static_cast<Eigen::Index>(dofs[v].offset + a)];
+        c[0] += G[a][0] * x;
+        c[1] += G[a][1] * x;
+      }
+      S.corner_uv[h] = c;
+    }
+    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+    {
+      const std::size_t t = C.edge_faces[e][0];
+      std::size_t k = 0;
+      while(C.face_edges[t][k] != e) ++k;
+      const auto& p = S.corner_uv[3 * t + (k + 2) % 3];
+      const auto& q = S.corner_uv[3 * t + k];
+      S.energy += w[e] * ((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]));
+    }
+    S.flipped_faces = 0;
+    for(std::size_t t = 0; t < F; ++t)
+      if(!(S.signed_area(t) > 0)) ++S.flipped_faces;
+    if(S.flipped_faces == 0) break;
+  }
+  for(std::size_t v = 0; v < V; ++v)
+  {
+    if(HE.vertex_corner[v] == none) continue;
+    // the home uv: the corner of a face in the home chart, mapped back
+    const std::size_t h = HE.vertex_corner[v];
+    S.uv[v] = S.corner_transition[h].inverse()(S.corner_uv[h]);
+  }
+  S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return S;
+}
+
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif

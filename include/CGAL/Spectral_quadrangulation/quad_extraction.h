@@ -1,0 +1,238 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Stage 6: pure-quad extraction (ALGORITHMS.md §6.1). Patch p's chart is the integer rectangle
+// [0, W_p] × [0, H_p]; its grid points are located among the triangles of p and of the
+// neighbours across its sides (mapped by the side transitions), and placed on the surface by
+// barycentric interpolation. One output vertex per node, per side sample (computed once, from
+// one of the two glued sides) and per interior sample, so neighbouring patches share their
+// border vertices: the quad mesh is conforming and watertight by construction.
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_QUAD_EXTRACTION_H
+#define CGAL_SPECTRAL_QUADRANGULATION_QUAD_EXTRACTION_H
+
+#include <CGAL/Spectral_quadrangulation/Quad_layout.h>
+#include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/parameterization.h>
+
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/boost/graph/named_params_helper.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+
+/// The extracted quad mesh as a soup, with where each piece came from.
+struct Quad_soup
+{
+  std::vector<std::array<double, 3>> points;
+  std::vector<std::array<std::size_t, 4>> quads;   // counter-clockwise, as the input's faces
+  std::vector<std::size_t> quad_patch;             // layout patch of each quad
+  std::vector<std::size_t> node_point;             // output point of each layout node (layout.nodes() order)
+  /// Grid points found in no triangle (placed on the nearest one); 0 on a valid parameterization.
+  std::size_t unlocated_samples = 0;
+  double seconds = 0;
+};
+
+namespace internal {
+
+// Barycentric coordinates of x in triangle (a, b, c) of a chart.
+inline std::array<double, 3> barycentric(const std::array<double, 2>& a, const std::array<double, 2>& b,
+                                         const std::array<double, 2>& c, const std::array<double, 2>& x)
+{
+  const double d = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+  if(!(std::abs(d) > 0)) return {-1., -1., -1.};
+  const double l1 = ((x[0] - a[0]) * (c[1] - a[1]) - (x[1] - a[1]) * (c[0] - a[0])) / d;
+  const double l2 = ((b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0])) / d;
+  return {1. - l1 - l2, l1, l2};
+}
+
+} // namespace internal
+
+/// Extracts the quads of `layout` (with its subdivision) from the parameterization `uv`;
+/// `geometry.point` gives the vertex positions. The soup is valid when `uv` has no flipped face.
+inline Quad_soup extract_quad_soup(const Quad_layout& layout, const Seamless_parameterization& uv,
+                                   const Layout_geometry& geometry)
+{
+  const auto clock_start = std::chrono::steady_clock::now();
+  if(!layout.is_valid()) internal::throw_invalid_input(layout.error());
+  const internal::Triangle_complex& C = layout.complex();
+  const std::size_t none = Quad_layout::none;
+  if(geometry.point.size() != C.number_of_vertices())
+    internal::throw_invalid_input("quad extraction needs vertex positions (an intrinsic metric has none)");
+  Quad_soup Q;
+
+  // output points: nodes, then side samples of canonical sides, then patch interiors
+  std::vector<std::size_t> node_id(C.number_of_vertices(), none);
+  for(std::size_t v : layout.nodes())
+  {
+    node_id[v] = Q.points.size();
+    Q.node_point.push_back(Q.points.size());
+    Q.points.push_back(geometry.point[v]);
+  }
+  const std::size_t S = layout.number_of_sides(), P = layout.number_of_patches();
+  auto side_count = [&](std::size_t s) { return layout.chain_count(layout.side(s).chain); };
+  auto canonical = [&](std::size_t s) { const std::size_t t = layout.side(s).twin; return t != none && t < s ? t : s; };
+  std::vector<std::size_t> side_offset(S, none), interior_offset(P, none);
+  for(std::size_t s = 0; s < S; ++s)
+    if(canonical(s) == s)
+    {
+      side_offset[s] = Q.points.size();
+      Q.points.resize(Q.points.size() + static_cast<std::size_t>(side_count(s) - 1));
+    }
+  for(std::size_t p = 0; p < P; ++p)
+  {
+    interior_offset[p] = Q.points.size();
+    const auto& pa = layout.patch(p);
+    Q.points.resize(Q.points.size() + static_cast<std::size_t>((pa.width - 1) * (pa.height - 1)));
+  }
+
+  // the output point of grid point (i, j) of patch p, and whether p computes it
+  auto grid_point = [&](std::size_t p, int i, int j, bool& owned) -> std::size_t {
+    const Quad_layout::Patch& pa = layout.patch(p);
+    const int W = pa.width, H = pa.height;
+    owned = false;
+    if((i == 0 || i == W) && (j == 0 || j == H))
+      return node_id[pa.corners[i == 0 ? (j == 0 ? 0 : 3) : (j == 0 ? 1 : 2)]];
+    int side, k;
+    if(j == 0) { side = 0; k = i; }
+    else if(i == W) { side = 1; k = j; }
+    else if(j == H) { side = 2; k = W - i; }
+    else if(i == 0) { side = 3; k = H - j; }
+    else
+    {
+      owned = true;
+      return interior_offset[p] + static_cast<std::size_t>((j - 1) * (W - 1) + (i - 1));
+    }
+    const std::size_t s = pa.sides[side], c = canonical(s);
+    const int n = side_count(s);
+    owned = c == s;
+    return side_offset[c] + static_cast<std::size_t>((c == s ? k : n - k) - 1);
+  };
+
+  // per patch: candidate triangles in its chart, bucketed by unit cell, then its grid points
+  struct Candidate { std::size_t face; std::array<std::array<double, 2>, 3> uv; };
+  std::vector<Candidate> candidates;
+  std::vector<std::vector<std::size_t>> bucket;
+  for(std::size_t p = 0; p < P; ++p)
+  {
+    const Quad_layout::Patch& pa = layout.patch(p);
+    const int W = pa.width, H = pa.height;
+    candidates.clear();
+    auto add = [&](std::size_t t, const Chart_transition* phi) {
+      Candidate c{t, {}};
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for(int k = 0; k < 3; ++k)
+      {
+        c.uv[k] = phi ? (*phi)(uv.corner_uv[3 * t + k]) : uv.corner_uv[3 * t + k];
+        for(int d = 0; d < 2; ++d) { lo[d] = (std::min)(lo[d], c.uv[k][d]); hi[d] = (std::max)(hi[d], c.uv[k][d]); }
+      }
+      const double eps = 1e-9;
+      if(hi[0] < -eps || hi[1] < -eps || lo[0] > W + eps || lo[1] > H + eps) return;
+      candidates.push_back(c);
+    };
+    for(std::size_t t : pa.faces) add(t, nullptr);
+    for(int a = 0; a < 4; ++a)
+    {
+      const Quad_layout::Side& side = layout.side(pa.sides[a]);
+      if(side.twin == none) continue;
+      for(std::size_t t : layout.patch(layout.side(side.twin).patch).faces) add(t, &side.from_twin);
+    }
+    bucket.assign(static_cast<std::size_t>(W * H), {});
+    for(std::size_t c = 0; c < candidates.size(); ++c)
+    {
+      double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+      for(const auto& x : candidates[c].uv)
+        for(int d = 0; d < 2; ++d) { lo[d] = (std::min)(lo[d], x[d]); hi[d] = (std::max)(hi[d], x[d]); }
+      const int i0 = (std::max)(0, static_cast<int>(std::floor(lo[0] - 1e-9))), i1 = (std::min)(W - 1, static_cast<int>(std::floor(hi[0] + 1e-9)));
+      const int j0 = (std::max)(0, static_cast<int>(std::floor(lo[1] - 1e-9))), j1 = (std::min)(H - 1, static_cast<int>(std::floor(hi[1] + 1e-9)));
+      for(int j = j0; j <= j1; ++j)
+        for(int i = i0; i <= i1; ++i) bucket[static_cast<std::size_t>(j * W + i)].push_back(c);
+    }
+    auto place = [&](const std::array<double, 2>& g, int gi, int gj) {
+      std::size_t best = none;
+      double best_score = -std::numeric_limits<double>::infinity();
+      std::array<double, 3> best_beta{};
+      auto test = [&](std::size_t c) {
+        const auto& x = candidates[c].uv;
+        const auto beta = internal::barycentric(x[0], x[1], x[2], g);
+        const double score = (std::min)({beta[0], beta[1], beta[2]});
+        if(score > best_score) { best_score = score; best = c; best_beta = beta; }
+      };
+      for(int j = (std::max)(0, gj - 1); j <= (std::min)(H - 1, gj); ++j)
+        for(int i = (std::max)(0, gi - 1); i <= (std::min)(W - 1, gi); ++i)
+          for(std::size_t c : bucket[static_cast<std::size_t>(j * W + i)]) test(c);
+      if(best_score < -1e-9)
+      {
+        ++Q.unlocated_samples;
+        for(std::size_t c = 0; c < candidates.size(); ++c) test(c);
+      }
+      std::array<double, 3> out{{0., 0., 0.}};
+      if(best == none) return out;
+      double sum = 0;
+      for(double& b : best_beta) { b = (std::max)(b, 0.); sum += b; }
+      for(int k = 0; k < 3; ++k)
+      {
+        const auto& x = geometry.point[C.face_vertices[candidates[best].face][k]];
+        for(int d = 0; d < 3; ++d) out[d] += best_beta[k] / sum * x[d];
+      }
+      return out;
+    };
+    for(int j = 0; j <= H; ++j)
+      for(int i = 0; i <= W; ++i)
+      {
+        bool owned;
+        const std::size_t id = grid_point(p, i, j, owned);
+        if(owned) Q.points[id] = place({double(i), double(j)}, i, j);
+      }
+    for(int j = 0; j < H; ++j)
+      for(int i = 0; i < W; ++i)
+      {
+        bool owned;
+        Q.quads.push_back({grid_point(p, i, j, owned), grid_point(p, i + 1, j, owned), grid_point(p, i + 1, j + 1, owned),
+                           grid_point(p, i, j + 1, owned)});
+        Q.quad_patch.push_back(p);
+      }
+  }
+  Q.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return Q;
+}
+
+/// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
+/// \throws Quadrangulation_failure if the soup is not a valid polygon mesh.
+template <class PolygonMesh, class NamedParameters = parameters::Default_named_parameters>
+void quad_soup_to_mesh(const Quad_soup& soup, PolygonMesh& out, const NamedParameters& np = parameters::default_values())
+{
+  typedef typename GetVertexPointMap<PolygonMesh, NamedParameters>::type VPM;
+  typedef typename boost::property_traits<VPM>::value_type Point;
+  std::vector<Point> points;
+  points.reserve(soup.points.size());
+  for(const auto& p : soup.points) points.emplace_back(p[0], p[1], p[2]);
+  std::vector<std::vector<std::size_t>> polygons;
+  polygons.reserve(soup.quads.size());
+  for(const auto& q : soup.quads) polygons.emplace_back(q.begin(), q.end());
+  for(const auto& q : polygons)
+    for(std::size_t a = 0; a < 4; ++a)
+      for(std::size_t b = a + 1; b < 4; ++b)
+        if(q[a] == q[b]) throw Quadrangulation_failure("quad extraction: a quad has a repeated corner");
+  if(!Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons))
+    throw Quadrangulation_failure("quad extraction: the quads do not form a manifold polygon mesh");
+  clear(out);
+  Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, polygons, out, parameters::default_values(),
+                                                        parameters::vertex_point_map(
+                                                          parameters::choose_parameter(
+                                                            parameters::get_parameter(np, internal_np::vertex_point),
+                                                            get_property_map(vertex_point, out))));
+}
+
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif

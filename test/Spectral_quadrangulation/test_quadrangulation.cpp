@@ -1,0 +1,473 @@
+// Stages 5–6: quad layout, seamless parameterization and pure-quad extraction, on hand-made
+// layouts (planar squares with jagged patch borders), on the complexes of analytic fields
+// (flat torus Figure 2, sphere xyz) and on the complexes of random smooth fields.
+#define BOOST_TEST_MODULE quadrangulation
+#include <boost/test/unit_test.hpp>
+
+#include "test_fields.h"
+
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/Quad_layout.h>
+#include <CGAL/Spectral_quadrangulation/parameterization.h>
+#include <CGAL/Spectral_quadrangulation/quad_extraction.h>
+#include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Spectral_quadrangulation/parameters.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <random>
+#include <set>
+#include <vector>
+
+namespace SQ = CGAL::Spectral_quadrangulation;
+namespace SQP = CGAL::Spectral_quadrangulation::parameters;
+using namespace sq_test;
+typedef SQ::Morse_smale_complex<Mesh> MSC;
+
+namespace {
+
+SQ::internal::Triangle_complex complex_of(const Mesh& m)
+{
+  return SQ::internal::make_triangle_complex(m, get(CGAL::vertex_index, m), get(CGAL::edge_index, m),
+                                             get(CGAL::face_index, m));
+}
+
+std::array<double, 2> centroid_xy(const Mesh& m, const SQ::internal::Triangle_complex& C, std::size_t t)
+{
+  double x = 0, y = 0;
+  for(std::size_t v : C.face_vertices[t])
+  {
+    const Point& p = m.point(Vertex(static_cast<Mesh::size_type>(v)));
+    x += p.x() / 3;
+    y += p.y() / 3;
+  }
+  return {x, y};
+}
+
+std::size_t vertex_at(const Mesh& m, double x, double y)
+{
+  for(auto v : m.vertices())
+    if(std::abs(m.point(v).x() - x) < 1e-12 && std::abs(m.point(v).y() - y) < 1e-12) return std::size_t(v);
+  return SQ::Quad_layout::none;
+}
+
+// Moves random faces across patch borders while the labelling stays a quad layout on the same
+// nodes: the sides become jagged mesh paths.
+void jag(const SQ::internal::Triangle_complex& C, std::vector<std::size_t>& label, const std::vector<std::size_t>& hints,
+         int flips, unsigned seed)
+{
+  std::mt19937 rng(seed);
+  const SQ::Quad_layout reference(C, label, hints);
+  BOOST_TEST_REQUIRE(reference.is_valid(), reference.error());
+  const std::vector<std::size_t> nodes = reference.nodes();
+  int done = 0;
+  for(int attempt = 0; attempt < 50 * flips && done < flips; ++attempt)
+  {
+    const std::size_t t = rng() % C.number_of_faces();
+    const std::size_t e = C.face_edges[t][rng() % 3], u = C.other_face(e, t);
+    if(u == SQ::internal::no_cell || label[u] == label[t]) continue;
+    const std::size_t old = label[t];
+    label[t] = label[u];
+    const SQ::Quad_layout L(C, label, hints);
+    if(L.is_valid() && L.nodes() == nodes) ++done;
+    else label[t] = old;
+  }
+  BOOST_TEST(done == flips);
+}
+
+// Largest deviation of the charts of each patch from one affine map of (x, y) (3D points).
+double affine_residual(const Mesh& m, const SQ::Quad_layout& L, const SQ::Seamless_parameterization& S)
+{
+  const auto& C = L.complex();
+  double worst = 0;
+  for(std::size_t p = 0; p < L.number_of_patches(); ++p)
+  {
+    std::vector<std::array<double, 4>> rows;   // x, y, u, v
+    for(std::size_t t : L.patch(p).faces)
+      for(std::size_t k = 0; k < 3; ++k)
+      {
+        const Point& q = m.point(Vertex(static_cast<Mesh::size_type>(C.face_vertices[t][k])));
+        rows.push_back({q.x(), q.y(), S.corner_uv[3 * t + k][0], S.corner_uv[3 * t + k][1]});
+      }
+    Eigen::MatrixXd A(rows.size(), 3);
+    Eigen::MatrixXd b(rows.size(), 2);
+    for(std::size_t i = 0; i < rows.size(); ++i)
+    {
+      A.row(static_cast<Eigen::Index>(i)) << rows[i][0], rows[i][1], 1.;
+      b.row(static_cast<Eigen::Index>(i)) << rows[i][2], rows[i][3];
+    }
+    const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(b);
+    worst = std::max(worst, (A * X - b).cwiseAbs().maxCoeff());
+  }
+  return worst;
+}
+
+// Across every glued side, both faces see both end points at the same place through the transition.
+double seam_gap(const SQ::Quad_layout& L, const SQ::Seamless_parameterization& S)
+{
+  const auto& HE = L.halfedges();
+  double worst = 0;
+  for(std::size_t s = 0; s < L.number_of_sides(); ++s)
+  {
+    const auto& side = L.side(s);
+    if(side.twin == SQ::Quad_layout::none) continue;
+    for(std::size_t h : side.halfedges)
+    {
+      const std::size_t g = HE.opposite[h];
+      // h = (a → b) in t, g = (b → a) in u: b is h's target and prev(g)'s; a is prev(h)'s and g's
+      for(const auto& pair : {std::array<std::size_t, 2>{h, SQ::Triangle_halfedges::prev(g)},
+                              std::array<std::size_t, 2>{SQ::Triangle_halfedges::prev(h), g}})
+      {
+        const auto x = S.corner_uv[pair[0]], y = side.from_twin(S.corner_uv[pair[1]]);
+        worst = std::max({worst, std::abs(x[0] - y[0]), std::abs(x[1] - y[1])});
+      }
+    }
+  }
+  return worst;
+}
+
+// Square [0,1]² split into n × n patches by the face centroids, then jagged.
+std::vector<std::size_t> square_layout_labels(const Mesh& m, const SQ::internal::Triangle_complex& C, int n)
+{
+  std::vector<std::size_t> label(C.number_of_faces());
+  for(std::size_t t = 0; t < label.size(); ++t)
+  {
+    const auto c = centroid_xy(m, C, t);
+    label[t] = static_cast<std::size_t>(std::min(n - 1, int(c[1] * n)) * n + std::min(n - 1, int(c[0] * n)));
+  }
+  return label;
+}
+
+std::vector<std::size_t> square_corners(const Mesh& m)
+{
+  return {vertex_at(m, 0, 0), vertex_at(m, 1, 0), vertex_at(m, 1, 1), vertex_at(m, 0, 1)};
+}
+
+Mesh quads_of(const SQ::Quad_soup& soup)
+{
+  Mesh out;
+  SQ::quad_soup_to_mesh(soup, out);
+  return out;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(layout)
+
+BOOST_AUTO_TEST_CASE(transitions_algebra)
+{
+  SQ::Chart_transition a, b;
+  a.r = 1; a.t = {2., -1.};
+  b.r = 3; b.t = {0.5, 4.};
+  const std::array<double, 2> x{0.3, -0.7};
+  const auto ab = (a * b)(x), a_b = a(b(x));
+  BOOST_TEST(std::abs(ab[0] - a_b[0]) < 1e-15);
+  BOOST_TEST(std::abs(ab[1] - a_b[1]) < 1e-15);
+  BOOST_TEST((a * a.inverse()).is_identity());
+  BOOST_TEST((b.inverse() * b).is_identity());
+}
+
+BOOST_AUTO_TEST_CASE(square_layouts)
+{
+  const Mesh m = planar_grid(12, 12);
+  const auto C = complex_of(m);
+  for(int n : {2, 3})
+  {
+    const SQ::Quad_layout L(C, square_layout_labels(m, C, n), square_corners(m));
+    BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+    BOOST_TEST(L.number_of_patches() == std::size_t(n * n));
+    BOOST_TEST(L.nodes().size() == std::size_t((n + 1) * (n + 1)));
+    std::size_t glued = 0;
+    for(std::size_t s = 0; s < L.number_of_sides(); ++s) glued += L.side(s).twin != SQ::Quad_layout::none;
+    BOOST_TEST(glued == std::size_t(4 * n * (n - 1)));    // 2n(n−1) interior sides, seen from both patches
+    // chains: n columns + n rows of sides
+    BOOST_TEST(L.number_of_chains() == std::size_t(2 * n));
+    for(std::size_t v : L.nodes())
+    {
+      const Point& p = m.point(Vertex(static_cast<Mesh::size_type>(v)));
+      const bool corner = (p.x() == 0 || p.x() == 1) && (p.y() == 0 || p.y() == 1);
+      const bool border = p.x() == 0 || p.x() == 1 || p.y() == 0 || p.y() == 1;
+      BOOST_TEST(L.node_valence(v) == std::size_t(corner ? 1 : border ? 2 : 4));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(invalid_labellings_are_named)
+{
+  const Mesh m = planar_grid(8, 8);
+  const auto C = complex_of(m);
+  // one patch on a square: 4 corners only with the corner hints
+  std::vector<std::size_t> one(C.number_of_faces(), 0);
+  BOOST_TEST(SQ::Quad_layout(C, one, square_corners(m)).is_valid());
+  BOOST_TEST(!SQ::Quad_layout(C, one).is_valid());
+  BOOST_TEST(SQ::Quad_layout(C, one).error().find("corners") != std::string::npos);
+  // three patches in a row meeting a fourth: T-junctions give 5 corners
+  auto labels = square_layout_labels(m, C, 2);
+  for(std::size_t t = 0; t < labels.size(); ++t)
+    if(centroid_xy(m, C, t)[1] > 0.5) labels[t] = 2;   // the top two patches merged
+  BOOST_TEST(!SQ::Quad_layout(C, labels, square_corners(m)).is_valid());
+  // an annulus patch
+  std::vector<std::size_t> ring(C.number_of_faces(), 0);
+  for(std::size_t t = 0; t < ring.size(); ++t)
+  {
+    const auto c = centroid_xy(m, C, t);
+    if(std::abs(c[0] - 0.5) < 0.25 && std::abs(c[1] - 0.5) < 0.25) ring[t] = 1;
+  }
+  const SQ::Quad_layout annulus(C, ring, square_corners(m));
+  BOOST_TEST(!annulus.is_valid());
+  // a closed surface as one patch
+  const Mesh s = unit_sphere(1);
+  const auto Cs = complex_of(s);
+  BOOST_TEST(SQ::Quad_layout(Cs, std::vector<std::size_t>(Cs.number_of_faces(), 0)).error().find("closed") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(per_chain_counts)
+{
+  // a 4 × 1 strip in 2 × 1 patches: with h = 0.25 the long sides get 8, the short ones 4
+  const Mesh m = planar_grid(16, 4, 4., 1.);
+  const auto C = complex_of(m);
+  std::vector<std::size_t> label(C.number_of_faces());
+  for(std::size_t t = 0; t < label.size(); ++t) label[t] = centroid_xy(m, C, t)[0] < 2 ? 0 : 1;
+  SQ::Quad_layout L(C, label, {vertex_at(m, 0, 0), vertex_at(m, 4, 0), vertex_at(m, 4, 1), vertex_at(m, 0, 1)});
+  BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  L.set_edge_lengths(SQ::make_layout_geometry(m).edge_length);
+  L.set_subdivision_by_length(0.25);
+  for(std::size_t p = 0; p < 2; ++p)
+  {
+    const auto& P = L.patch(p);
+    BOOST_TEST(std::max(P.width, P.height) == 8);
+    BOOST_TEST(std::min(P.width, P.height) == 4);
+  }
+  L.set_uniform_subdivision(3);
+  BOOST_TEST(L.patch(0).width == 3);
+  BOOST_TEST(L.patch(1).height == 3);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(parameterization)
+
+BOOST_AUTO_TEST_CASE(linear_precision_on_jagged_layouts)
+{
+  // ALGORITHMS.md T5.1: the interior is perturbed (cotangent weights of all signs), the patch
+  // borders are jagged, the border is fixed by arc length → the affine map, exactly
+  Mesh m = planar_grid(12, 12);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.3 / 12, 0.3 / 12);
+  for(auto v : m.vertices())
+  {
+    const Point p = m.point(v);
+    auto on_line = [](double x) { return std::abs(x) < 1e-12 || std::abs(x - 1) < 1e-12; };
+    if(on_line(p.x()) || on_line(p.y())) continue;
+    const double gx = p.x() * 6, gy = p.y() * 6;   // keep the vertices at multiples of 1/6 (nodes)
+    if(std::abs(gx - std::round(gx)) < 1e-9 && std::abs(gy - std::round(gy)) < 1e-9) continue;
+    m.point(v) = Point(p.x() + jitter(rng), p.y() + jitter(rng), 0.);
+  }
+  const auto C = complex_of(m);
+  const auto G = SQ::make_layout_geometry(m);
+  for(int n : {2, 3})
+  {
+    auto label = square_layout_labels(m, C, n);
+    jag(C, label, square_corners(m), 25, 11 + n);
+    for(int d : {1, 3})
+    {
+      SQ::Quad_layout L(C, label, square_corners(m));
+      BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+      L.set_uniform_subdivision(d);
+      const auto S = SQ::compute_seamless_parameterization(L, G, {}, true);
+      BOOST_TEST(S.flipped_faces == 0u);
+      BOOST_TEST((S.weights == SQ::Parameterization_weights::cotangent));
+      BOOST_TEST(affine_residual(m, L, S) < 1e-10, "n = " << n << " d = " << d);
+      BOOST_TEST(seam_gap(L, S) < 1e-10);
+      // with sliding border vertices the affine map is still the minimiser (straight sides)
+      const auto sliding = SQ::compute_seamless_parameterization(L, G, {}, false);
+      BOOST_TEST(affine_residual(m, L, sliding) < 1e-10);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(home_charts_do_not_matter)
+{
+  // the energy of the minimiser and the corner charts do not depend on which face's chart a
+  // vertex lives in: relabelling faces (moving the sides) leaves the affine solution unchanged
+  const Mesh m = planar_grid(12, 12);
+  const auto C = complex_of(m);
+  const auto G = SQ::make_layout_geometry(m);
+  auto label = square_layout_labels(m, C, 2);
+  SQ::Quad_layout straight(C, label, square_corners(m));
+  jag(C, label, square_corners(m), 20, 3);
+  SQ::Quad_layout jagged(C, label, square_corners(m));
+  const auto A = SQ::compute_seamless_parameterization(straight, G, {}, true);
+  const auto B = SQ::compute_seamless_parameterization(jagged, G, {}, true);
+  BOOST_TEST(std::abs(A.energy - B.energy) < 1e-9 * A.energy);
+}
+
+BOOST_AUTO_TEST_CASE(feature_line_is_followed)
+{
+  // ALGORITHMS.md T5.6: a bumpy height field over [0,1]², two patches split by the straight
+  // feature x = ½ but traced by a jagged side: only the constraint keeps the grid line on it
+  Mesh m = planar_grid(16, 16);
+  for(auto v : m.vertices())
+  {
+    const Point p = m.point(v);
+    m.point(v) = Point(p.x(), p.y(), 0.4 * std::exp(-((p.x() - 0.3) * (p.x() - 0.3) + (p.y() - 0.65) * (p.y() - 0.65)) / 0.03));
+  }
+  const auto C = complex_of(m);
+  const auto G = SQ::make_layout_geometry(m);
+  std::vector<std::size_t> label(C.number_of_faces());
+  for(std::size_t t = 0; t < label.size(); ++t) label[t] = centroid_xy(m, C, t)[0] < 0.5 ? 0 : 1;
+  jag(C, label, square_corners(m), 20, 9);
+  SQ::Quad_layout L(C, label, square_corners(m));
+  BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  L.set_uniform_subdivision(6);
+  // the feature: the column x = ½, oriented as patch 0's side between the two middle nodes
+  const std::size_t bottom = vertex_at(m, 0.5, 0), top = vertex_at(m, 0.5, 1);
+  SQ::Feature_constraint fc;
+  for(std::size_t s = 0; s < L.number_of_sides(); ++s)
+  {
+    const auto& side = L.side(s);
+    const auto& P = L.patch(side.patch);
+    const std::size_t a = P.corners[side.index], b = P.corners[(side.index + 1) % 4];
+    if(side.patch == 0 && ((a == bottom && b == top) || (a == top && b == bottom)))
+    {
+      fc.side = s;
+      for(int j = 0; j <= 16; ++j) fc.vertices.push_back(vertex_at(m, 0.5, a == bottom ? j / 16. : 1 - j / 16.));
+    }
+  }
+  BOOST_TEST_REQUIRE(fc.side != SQ::Quad_layout::none);
+  auto deviation = [&](const SQ::Seamless_parameterization& S) {
+    const SQ::Quad_soup soup = SQ::extract_quad_soup(L, S, G);
+    BOOST_TEST(soup.unlocated_samples == 0u);
+    // the grid points of the feature side: its corners and its d − 1 samples
+    double worst = 0;
+    const Mesh q = quads_of(soup);
+    for(auto v : q.vertices())
+    {
+      const Point& p = q.point(v);
+      if(std::abs(p.x() - 0.5) < 0.2 && p.y() > 1e-9 && p.y() < 1 - 1e-9)
+      {
+        // only the column of output vertices nearest to x = ½ (one per row of the grid)
+        bool nearest = true;
+        for(auto w : q.vertices())
+          if(w != v && std::abs(q.point(w).y() - p.y()) < 1e-3 / 6 && std::abs(q.point(w).x() - 0.5) < std::abs(p.x() - 0.5))
+            nearest = false;
+        if(nearest) worst = std::max(worst, std::abs(p.x() - 0.5));
+      }
+    }
+    return worst;
+  };
+  const auto constrained = SQ::compute_seamless_parameterization(L, G, {fc});
+  BOOST_TEST(constrained.flipped_faces == 0u);
+  BOOST_TEST(constrained.unconstrained_feature_vertices == 0u);
+  BOOST_TEST(deviation(constrained) < 1e-10);
+  const auto free = SQ::compute_seamless_parameterization(L, G);
+  BOOST_TEST(deviation(free) > 1e-4);   // the control: without the constraint the line wanders
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(extraction)
+
+BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
+{
+  // ALGORITHMS.md T5.2 / T6.3: the quasi-dual complex of cos πx cos πy is four unit squares;
+  // the parameterization is affine (edge vectors of every face map by one linear map per
+  // patch) and the output a perfect (2d) × (2d) periodic grid
+  for(int N : {24, 32})
+  {
+    Mesh m = flat_torus(N, N, 2. / N);
+    auto len = flat_torus_lengths(m, N, N, 2. / N);
+    const MSC msc(m, figure_2_field(N));
+    std::vector<std::size_t> label(m.number_of_faces());
+    for(std::size_t t = 0; t < label.size(); ++t) label[t] = msc.quasi_dual_quad(t);
+    SQ::Quad_layout L(msc.triangle_complex(), label);
+    BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+    BOOST_TEST(L.number_of_patches() == 4u);
+    BOOST_TEST(L.nodes().size() == 4u);
+    for(std::size_t v : L.nodes()) BOOST_TEST(L.node_valence(v) == 4u);
+    auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
+    for(auto v : m.vertices()) G.point.push_back({m.point(v).x(), m.point(v).y(), 0.});   // connectivity only
+    for(int d = 1; d <= 6; ++d)
+    {
+      L.set_uniform_subdivision(d);
+      const auto S = SQ::compute_seamless_parameterization(L, G);
+      BOOST_TEST(S.flipped_faces == 0u);
+      BOOST_TEST(seam_gap(L, S) < 1e-10);
+      // affine: per patch, chart edge vector = A · (periodic) mesh edge vector
+      const auto& C = L.complex();
+      const double a = 2.;
+      double worst = 0;
+      for(std::size_t p = 0; p < 4; ++p)
+      {
+        std::vector<std::array<double, 4>> rows;
+        for(std::size_t t : L.patch(p).faces)
+          for(std::size_t k = 1; k < 3; ++k)
+          {
+            const Point& p0 = m.point(Vertex(static_cast<Mesh::size_type>(C.face_vertices[t][0])));
+            const Point& pk = m.point(Vertex(static_cast<Mesh::size_type>(C.face_vertices[t][k])));
+            double dx = pk.x() - p0.x(), dy = pk.y() - p0.y();
+            dx -= a * std::round(dx / a);
+            dy -= a * std::round(dy / a);
+            rows.push_back(std::array<double, 4>{dx, dy, S.corner_uv[3 * t + k][0] - S.corner_uv[3 * t][0], S.corner_uv[3 * t + k][1] - S.corner_uv[3 * t][1]});
+          }
+        Eigen::MatrixXd A(rows.size(), 2), b(rows.size(), 2);
+        for(std::size_t i = 0; i < rows.size(); ++i)
+        {
+          A.row(Eigen::Index(i)) << rows[i][0], rows[i][1];
+          b.row(Eigen::Index(i)) << rows[i][2], rows[i][3];
+        }
+        const Eigen::MatrixXd X = A.colPivHouseholderQr().solve(b);
+        worst = std::max(worst, (A * X - b).cwiseAbs().maxCoeff());
+        // the map scales by d (unit squares onto d × d charts)
+        BOOST_TEST(std::abs(std::abs(X.determinant()) - d * d) < 1e-8 * d * d);
+      }
+      BOOST_TEST(worst < 1e-10, "N = " << N << " d = " << d);
+      const Mesh q = quads_of(SQ::extract_quad_soup(L, S, G));
+      const auto Qm = SQ::compute_quad_mesh_quality(q);
+      BOOST_TEST(Qm.quads == std::size_t(4 * d * d));
+      BOOST_TEST(Qm.faces == Qm.quads);
+      BOOST_TEST(Qm.irregular_interior == 0u);
+      BOOST_TEST(Qm.euler_characteristic == 0);
+      BOOST_TEST(Qm.closed);
+      BOOST_TEST(Qm.manifold);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
+{
+  // ALGORITHMS.md T4.2 → T6.2: 6 patches, 8 nodes of valence 3; 6·d² quads, χ = 2
+  const Mesh m = unit_sphere(4);
+  const MSC msc(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  std::vector<std::size_t> label(m.number_of_faces());
+  for(std::size_t t = 0; t < label.size(); ++t) label[t] = msc.quasi_dual_quad(t);
+  SQ::Quad_layout L(msc.triangle_complex(), label);
+  BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  BOOST_TEST(L.number_of_patches() == 6u);
+  BOOST_TEST(L.nodes().size() == 8u);
+  const auto G = SQ::make_layout_geometry(m);
+  for(int d = 1; d <= 5; ++d)
+  {
+    L.set_uniform_subdivision(d);
+    const auto S = SQ::compute_seamless_parameterization(L, G);
+    BOOST_TEST(S.flipped_faces == 0u);
+    BOOST_TEST(seam_gap(L, S) < 1e-10);
+    const auto soup = SQ::extract_quad_soup(L, S, G);
+    BOOST_TEST(soup.unlocated_samples == 0u);
+    const Mesh q = quads_of(soup);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST(Qm.quads == std::size_t(6 * d * d));
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.irregular_interior == 8u);
+    BOOST_TEST(Qm.euler_characteristic == 2);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.scaled_jacobian_min > 0);
+    std::size_t valence_3 = 0;
+    for(auto v : q.vertices()) valence_3 += q.degree(v) == 3;
+    BOOST_TEST(valence_3 == 8u);
+    if(d >= 3) BOOST_TEST(Qm.hausdorff_relative < 0.05);
+  }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
