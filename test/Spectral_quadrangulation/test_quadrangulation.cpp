@@ -11,6 +11,7 @@
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_layout.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 
 #include <Eigen/Dense>
@@ -340,21 +341,9 @@ BOOST_AUTO_TEST_CASE(feature_line_is_followed)
     const SQ::Quad_soup soup = SQ::extract_quad_soup(L, S, G);
     BOOST_TEST(soup.unlocated_samples == 0u);
     // the grid points of the feature side: its corners and its d − 1 samples
+    BOOST_TEST(soup.side_points[fc.side].size() == 7u);
     double worst = 0;
-    const Mesh q = quads_of(soup);
-    for(auto v : q.vertices())
-    {
-      const Point& p = q.point(v);
-      if(std::abs(p.x() - 0.5) < 0.2 && p.y() > 1e-9 && p.y() < 1 - 1e-9)
-      {
-        // only the column of output vertices nearest to x = ½ (one per row of the grid)
-        bool nearest = true;
-        for(auto w : q.vertices())
-          if(w != v && std::abs(q.point(w).y() - p.y()) < 1e-3 / 6 && std::abs(q.point(w).x() - 0.5) < std::abs(p.x() - 0.5))
-            nearest = false;
-        if(nearest) worst = std::max(worst, std::abs(p.x() - 0.5));
-      }
-    }
+    for(std::size_t id : soup.side_points[fc.side]) worst = std::max(worst, std::abs(soup.points[id][0] - 0.5));
     return worst;
   };
   const auto constrained = SQ::compute_seamless_parameterization(L, G, {fc});
@@ -374,20 +363,25 @@ BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
   // ALGORITHMS.md T5.2 / T6.3: the quasi-dual complex of cos πx cos πy is four unit squares;
   // the parameterization is affine (edge vectors of every face map by one linear map per
   // patch) and the output a perfect (2d) × (2d) periodic grid
-  for(int N : {24, 32})
+  // sampled on the vertices with N ≡ 2 mod 4: the extrema are vertices (so the nodes sit on
+  // the lattice of the analytic complex), the saddles fall between vertices
+  for(int N : {22, 30})
   {
     Mesh m = flat_torus(N, N, 2. / N);
     auto len = flat_torus_lengths(m, N, N, 2. / N);
-    const MSC msc(m, figure_2_field(N));
-    std::vector<std::size_t> label(m.number_of_faces());
-    for(std::size_t t = 0; t < label.size(); ++t) label[t] = msc.quasi_dual_quad(t);
-    SQ::Quad_layout L(msc.triangle_complex(), label);
+    Eigen::VectorXd f(N * N);
+    for(int v = 0; v < N * N; ++v) f[v] = std::cos(CGAL_PI * (v % N) * 2. / N) * std::cos(CGAL_PI * (v / N) * 2. / N);
+    const MSC msc(m, f);
+    auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
+    const SQ::Layout_labels labels = SQ::quasi_dual_layout_labels(msc, G.edge_length);
+    SQ::Quad_layout L(msc.triangle_complex(), labels.face_patch, labels.nodes);
     BOOST_TEST_REQUIRE(L.is_valid(), L.error());
     BOOST_TEST(L.number_of_patches() == 4u);
     BOOST_TEST(L.nodes().size() == 4u);
     for(std::size_t v : L.nodes()) BOOST_TEST(L.node_valence(v) == 4u);
-    auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
     for(auto v : m.vertices()) G.point.push_back({m.point(v).x(), m.point(v).y(), 0.});   // connectivity only
+    // d = 1 would glue the four quads along double edges (each pair of nodes is joined twice):
+    // a quad complex but not a polygon mesh; the extraction refuses it
     for(int d = 1; d <= 6; ++d)
     {
       L.set_uniform_subdivision(d);
@@ -423,6 +417,12 @@ BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
         BOOST_TEST(std::abs(std::abs(X.determinant()) - d * d) < 1e-8 * d * d);
       }
       BOOST_TEST(worst < 1e-10, "N = " << N << " d = " << d);
+      if(d == 1)
+      {
+        Mesh q;
+        BOOST_CHECK_THROW(SQ::quad_soup_to_mesh(SQ::extract_quad_soup(L, S, G), q), SQ::Quadrangulation_failure);
+        continue;
+      }
       const Mesh q = quads_of(SQ::extract_quad_soup(L, S, G));
       const auto Qm = SQ::compute_quad_mesh_quality(q);
       BOOST_TEST(Qm.quads == std::size_t(4 * d * d));
@@ -440,13 +440,12 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
   // ALGORITHMS.md T4.2 → T6.2: 6 patches, 8 nodes of valence 3; 6·d² quads, χ = 2
   const Mesh m = unit_sphere(4);
   const MSC msc(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
-  std::vector<std::size_t> label(m.number_of_faces());
-  for(std::size_t t = 0; t < label.size(); ++t) label[t] = msc.quasi_dual_quad(t);
-  SQ::Quad_layout L(msc.triangle_complex(), label);
+  const auto G = SQ::make_layout_geometry(m);
+  const SQ::Layout_labels labels = SQ::quasi_dual_layout_labels(msc, G.edge_length);
+  SQ::Quad_layout L(msc.triangle_complex(), labels.face_patch, labels.nodes);
   BOOST_TEST_REQUIRE(L.is_valid(), L.error());
   BOOST_TEST(L.number_of_patches() == 6u);
   BOOST_TEST(L.nodes().size() == 8u);
-  const auto G = SQ::make_layout_geometry(m);
   for(int d = 1; d <= 5; ++d)
   {
     L.set_uniform_subdivision(d);

@@ -36,6 +36,8 @@ struct Quad_soup
   std::vector<std::array<std::size_t, 4>> quads;   // counter-clockwise, as the input's faces
   std::vector<std::size_t> quad_patch;             // layout patch of each quad
   std::vector<std::size_t> node_point;             // output point of each layout node (layout.nodes() order)
+  /// Output points along each layout side, from its first corner to its last.
+  std::vector<std::vector<std::size_t>> side_points;
   /// Grid points found in no triangle (placed on the nearest one); 0 on a valid parameterization.
   std::size_t unlocated_samples = 0;
   double seconds = 0;
@@ -116,6 +118,18 @@ inline Quad_soup extract_quad_soup(const Quad_layout& layout, const Seamless_par
     owned = c == s;
     return side_offset[c] + static_cast<std::size_t>((c == s ? k : n - k) - 1);
   };
+
+  Q.side_points.assign(S, {});
+  for(std::size_t s = 0; s < S; ++s)
+  {
+    const Quad_layout::Side& side = layout.side(s);
+    const Quad_layout::Patch& pa = layout.patch(side.patch);
+    const std::size_t c = canonical(s);
+    const int n = side_count(s);
+    Q.side_points[s].push_back(node_id[pa.corners[side.index]]);
+    for(int k = 1; k < n; ++k) Q.side_points[s].push_back(side_offset[c] + static_cast<std::size_t>((c == s ? k : n - k) - 1));
+    Q.side_points[s].push_back(node_id[pa.corners[(side.index + 1) % 4]]);
+  }
 
   // per patch: candidate triangles in its chart, bucketed by unit cell, then its grid points
   struct Candidate { std::size_t face; std::array<std::array<double, 2>, 3> uv; };
