@@ -373,9 +373,11 @@ BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
     for(int v = 0; v < N * N; ++v) f[v] = std::cos(CGAL_PI * (v % N) * 2. / N) * std::cos(CGAL_PI * (v / N) * 2. / N);
     const MSC msc(m, f);
     auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
-    const SQ::Layout_labels labels = SQ::quasi_dual_layout_labels(msc, G.edge_length);
+    const SQ::Layout_labels labels = SQ::quasi_dual_labels_by_paths(msc, G.edge_length);
     SQ::Quad_layout L(msc.triangle_complex(), labels.face_patch, labels.nodes);
     BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+    BOOST_TEST(labels.missing_diagonals == 0u);
+    BOOST_TEST(labels.regions == 4u);
     BOOST_TEST(L.number_of_patches() == 4u);
     BOOST_TEST(L.nodes().size() == 4u);
     for(std::size_t v : L.nodes()) BOOST_TEST(L.node_valence(v) == 4u);
@@ -441,9 +443,8 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
   const Mesh m = unit_sphere(4);
   const MSC msc(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
   const auto G = SQ::make_layout_geometry(m);
-  const SQ::Layout_labels labels = SQ::quasi_dual_layout_labels(msc, G.edge_length);
-  SQ::Quad_layout L(msc.triangle_complex(), labels.face_patch, labels.nodes);
-  BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  SQ::Quad_layout L;
+  BOOST_TEST_REQUIRE(SQ::make_quasi_dual_layout(msc, G.edge_length, L), L.error());
   BOOST_TEST(L.number_of_patches() == 6u);
   BOOST_TEST(L.nodes().size() == 8u);
   for(int d = 1; d <= 5; ++d)
