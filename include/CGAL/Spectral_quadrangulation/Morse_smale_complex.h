@@ -188,6 +188,9 @@ public:
   std::size_t number_of_cells() const { ensure_cells(); return cell_faces_.size(); }
   std::size_t cell(std::size_t f) const { ensure_cells(); return face_cell_[f]; }
   const std::vector<std::size_t>& cell_faces(std::size_t c) const { ensure_cells(); return cell_faces_[c]; }
+  /// The cell of flag 6t + 2k + j of the barycentric subdivision: face t, its edge k (from
+  /// vertex k−1 to vertex k), vertex k (j = 0) or k−1 (j = 1). Cells are exact on flags.
+  std::size_t flag_cell(std::size_t fl) const { ensure_cells(); return flag_cell_[fl]; }
   /// The maximum (face) and minimum (vertex) of cell c.
   std::size_t cell_maximum(std::size_t c) const { ensure_cells(); return cell_maximum_[c]; }
   std::size_t cell_minimum(std::size_t c) const { ensure_cells(); return cell_minimum_[c]; }

@@ -20,9 +20,6 @@
 #include <map>
 #include <queue>
 #include <set>
-#ifdef CGAL_SQ_DEBUG_LAYOUT
-#include <iostream>
-#endif
 #include <vector>
 
 namespace CGAL {
@@ -64,151 +61,6 @@ std::vector<std::size_t> node_vertices(const Morse_smale_complex<TriangleMesh>& 
 }
 
 } // namespace internal
-
-template <class TriangleMesh>
-Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>& msc, const std::vector<double>& edge_length)
-{
-  const internal::Triangle_complex& C = msc.triangle_complex();
-  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = internal::no_cell;
-  Layout_labels L;
-  std::vector<std::size_t> max_node;
-  L.nodes = internal::node_vertices(msc, max_node);
-  std::vector<unsigned char> blocked(V, 0), wall(C.number_of_edges(), 0);
-  for(std::size_t v : L.nodes) blocked[v] = 1;
-  // a diagonal must pass no saddle: each saddle stays inside its own quad
-  for(std::size_t e : msc.saddles()) for(std::size_t v : C.edge_vertices[e]) blocked[v] = 1;
-  // per vertex: the cell of all its faces (none when they differ)
-  std::vector<std::size_t> vertex_cell(V, none);
-  std::vector<unsigned char> mixed(V, 0);
-  for(std::size_t t = 0; t < F; ++t)
-    for(std::size_t v : C.face_vertices[t])
-    {
-      if(vertex_cell[v] == none && !mixed[v]) vertex_cell[v] = msc.cell(t);
-      else if(vertex_cell[v] != msc.cell(t)) { vertex_cell[v] = none; mixed[v] = 1; }
-    }
-  std::vector<double> dist(V, std::numeric_limits<double>::infinity());
-  std::vector<std::size_t> parent(V, none), touched;
-  std::vector<unsigned char> touches(V, 0);
-  // three passes, so that easy diagonals are not blocked by hard ones: through the cell's
-  // interior only, then also along its border, then anywhere (at a higher cost outside)
-  std::vector<unsigned char> done(msc.number_of_cells(), 0);
-  for(int pass = 0; pass < 3; ++pass)
-    for(std::size_t c = 0; c < msc.number_of_cells(); ++c)
-    {
-      if(done[c]) continue;
-      const std::size_t Mf = msc.cell_maximum(c), m = msc.cell_minimum(c);
-      if(Mf == none || m == none || max_node[Mf] == none || max_node[Mf] == m) { done[c] = 1; ++L.missing_diagonals; continue; }
-      const std::size_t M = max_node[Mf];
-      for(std::size_t t : msc.cell_faces(c)) for(std::size_t v : C.face_vertices[t]) touches[v] = 1;
-      typedef std::pair<double, std::size_t> Item;
-      std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-      dist[M] = 0;
-      touched.push_back(M);
-      queue.emplace(0., M);
-      while(!queue.empty())
-      {
-        const auto [d, v] = queue.top();
-        queue.pop();
-        if(v == m) break;
-        if(d > dist[v]) continue;
-        for(std::size_t e : C.vertex_edges[v])
-        {
-          const std::size_t w = C.other_vertex(e, v);
-          if(blocked[w] && w != m) continue;
-          const bool interior = vertex_cell[w] == c;
-          if(w != m && ((pass == 0 && !interior) || (pass == 1 && !touches[w]))) continue;
-          // outside its cell a diagonal follows cell borders (merged separatrices) rather
-          // than cross another cell, whose own diagonal it could cut off
-          const double factor = interior || w == m ? 1. : touches[w] ? 4. : mixed[w] ? 8. : 64.;
-          const double nd = d + factor * edge_length[e];
-          if(nd < dist[w]) { dist[w] = nd; parent[w] = v; touched.push_back(w); queue.emplace(nd, w); }
-        }
-      }
-      if(parent[m] != none)
-      {
-        done[c] = 1;
-        ++L.diagonals;
-        for(std::size_t v = m; v != M; v = parent[v])
-        {
-          const std::size_t u = parent[v];
-          for(std::size_t e : C.vertex_edges[v]) if(C.other_vertex(e, v) == u) wall[e] = 1;
-          if(u != M) blocked[u] = 1;
-        }
-      }
-      else if(pass == 2)
-      {
-        ++L.missing_diagonals;
-#ifdef CGAL_SQ_DEBUG_LAYOUT
-        std::size_t free_M = 0, free_m = 0;
-        for(std::size_t e : C.vertex_edges[M]) free_M += !blocked[C.other_vertex(e, M)];
-        for(std::size_t e : C.vertex_edges[m]) free_m += !blocked[C.other_vertex(e, m)];
-        std::cerr << "cell " << c << " M " << M << " m " << m << " reached " << touched.size() << " free around M " << free_M
-                  << "/" << C.vertex_edges[M].size() << " around m " << free_m << "/" << C.vertex_edges[m].size() << "\n";
-#endif
-      }
-      for(std::size_t v : touched) { dist[v] = std::numeric_limits<double>::infinity(); parent[v] = none; }
-      touched.clear();
-      for(std::size_t t : msc.cell_faces(c)) for(std::size_t v : C.face_vertices[t]) touches[v] = 0;
-    }
-  // regions between the walls; each takes the quad of the saddle edge inside it, else (no
-  // saddle, or several) the quasi-dual quad most of its faces are in
-  L.face_patch.assign(F, none);
-  std::vector<std::size_t> region(F, none), region_label, stack;
-  std::vector<std::vector<std::size_t>> members;
-  for(std::size_t seed = 0; seed < F; ++seed)
-  {
-    if(region[seed] != none) continue;
-    const std::size_t id = members.size();
-    members.emplace_back();
-    region[seed] = id;
-    stack.assign(1, seed);
-    while(!stack.empty())
-    {
-      const std::size_t t = stack.back();
-      stack.pop_back();
-      members[id].push_back(t);
-      for(std::size_t e : C.face_edges[t])
-      {
-        const std::size_t u = C.other_face(e, t);
-        if(u != none && !wall[e] && region[u] == none) { region[u] = id; stack.push_back(u); }
-      }
-    }
-  }
-  L.regions = members.size();
-  region_label.assign(members.size(), none);
-  std::vector<std::size_t> saddles_in(members.size(), 0);
-  for(std::size_t k = 0; k < msc.saddles().size(); ++k)
-  {
-    const std::size_t e = msc.saddles()[k];
-    const std::size_t r = region[C.edge_faces[e][0]];
-    if(C.edge_faces[e][1] != none && region[C.edge_faces[e][1]] != r) continue;   // on a wall
-    ++saddles_in[r];
-    region_label[r] = k;
-  }
-  std::map<std::size_t, std::size_t> votes;
-#ifdef CGAL_SQ_DEBUG_LAYOUT
-  for(std::size_t r = 0; r < members.size(); ++r)
-    if(saddles_in[r] != 1) std::cerr << "region " << r << " faces " << members[r].size() << " saddles " << saddles_in[r] << "\n";
-  for(std::size_t k = 0; k < msc.saddles().size(); ++k)
-  {
-    const std::size_t e = msc.saddles()[k];
-    if(C.edge_faces[e][1] != none && region[C.edge_faces[e][1]] != region[C.edge_faces[e][0]]) std::cerr << "saddle " << k << " on a wall\n";
-  }
-#endif
-  for(std::size_t r = 0; r < members.size(); ++r)
-  {
-    if(saddles_in[r] != 1)
-    {
-      votes.clear();
-      for(std::size_t t : members[r]) if(msc.quasi_dual_quad(t) != none) ++votes[msc.quasi_dual_quad(t)];
-      std::size_t best = 0, best_votes = 0;
-      for(const auto& [label, n] : votes) if(n > best_votes) { best = label; best_votes = n; }
-      region_label[r] = best;
-    }
-    for(std::size_t t : members[r]) L.face_patch[t] = region_label[r];
-  }
-  return L;
-}
 
 namespace internal {
 
@@ -258,6 +110,205 @@ inline std::map<std::size_t, std::array<double, 2>> unfold_disk(const Triangle_c
 }
 
 } // namespace internal
+
+template <class TriangleMesh>
+Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>& msc, const std::vector<double>& edge_length)
+{
+  const internal::Triangle_complex& C = msc.triangle_complex();
+  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = internal::no_cell;
+  Layout_labels L;
+  std::vector<std::size_t> max_node;
+  L.nodes = internal::node_vertices(msc, max_node);
+  std::vector<unsigned char> blocked(V, 0), wall(C.number_of_edges(), 0);
+  for(std::size_t v : L.nodes) blocked[v] = 1;
+  // a diagonal must pass no saddle: each saddle stays inside its own quad
+  for(std::size_t e : msc.saddles()) for(std::size_t v : C.edge_vertices[e]) blocked[v] = 1;
+  // per vertex: the cell of all its flags (none when they differ), and the cells it touches
+  std::vector<std::size_t> vertex_cell(V, none);
+  std::vector<unsigned char> mixed(V, 0);
+  std::vector<std::vector<std::size_t>> cell_vertices(msc.number_of_cells());
+  for(std::size_t fl = 0; fl < 6 * F; ++fl)
+  {
+    const std::size_t t = fl / 6, k = (fl % 6) / 2;
+    const std::size_t v = C.face_vertices[t][fl % 2 == 0 ? k : (k + 2) % 3], c = msc.flag_cell(fl);
+    if(vertex_cell[v] == none && !mixed[v]) vertex_cell[v] = c;
+    else if(vertex_cell[v] != c) { vertex_cell[v] = none; mixed[v] = 1; }
+    cell_vertices[c].push_back(v);
+  }
+  for(auto& cv : cell_vertices) { std::sort(cv.begin(), cv.end()); cv.erase(std::unique(cv.begin(), cv.end()), cv.end()); }
+  const std::size_t cells = msc.number_of_cells();
+  // the one-ring of a node is kept for the diagonals that end there: one passing by could
+  // close the ring and leave no way in for the others
+  std::vector<std::array<std::size_t, 2>> ring_node(V, {none, none});
+  for(std::size_t x : L.nodes)
+    for(std::size_t e : C.vertex_edges[x])
+    {
+      auto& r = ring_node[C.other_vertex(e, x)];
+      (r[0] == none ? r[0] : r[1]) = x;
+    }
+  std::vector<double> dist(V, std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> parent(V, none), touched;
+  std::vector<unsigned char> allowed(V, 0);
+  // shortest path M → m through allowed, unblocked vertices (m itself may be blocked); with
+  // `cost`, vertices not of the cell cost more (a diagonal out of its cell follows the cell
+  // borders, where its merged separatrices run)
+  std::vector<double> cost(V, 1.);
+  auto route = [&](std::size_t M, std::size_t m) {
+    typedef std::pair<double, std::size_t> Item;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    dist[M] = 0;
+    touched.push_back(M);
+    queue.emplace(0., M);
+    while(!queue.empty())
+    {
+      const auto [d, v] = queue.top();
+      queue.pop();
+      if(v == m) break;
+      if(d > dist[v]) continue;
+      for(std::size_t e : C.vertex_edges[v])
+      {
+        const std::size_t w = C.other_vertex(e, v);
+        if(w != m && (blocked[w] || !allowed[w])) continue;
+        const auto& r = ring_node[w];
+        if(w != m && r[0] != none && r[0] != M && r[0] != m && (r[1] == none || (r[1] != M && r[1] != m))) continue;
+        const double nd = d + cost[w] * edge_length[e];
+        if(nd < dist[w]) { dist[w] = nd; parent[w] = v; touched.push_back(w); queue.emplace(nd, w); }
+      }
+    }
+    std::vector<std::size_t> path;
+    if(parent[m] != none || M == m)
+      for(std::size_t v = m;; v = parent[v]) { path.push_back(v); if(v == M) break; }
+    for(std::size_t v : touched) { dist[v] = std::numeric_limits<double>::infinity(); parent[v] = none; }
+    touched.clear();
+    return path;
+  };
+  auto set_walls = [&](const std::vector<std::size_t>& path, unsigned char on) {
+    for(std::size_t i = 0; i + 1 < path.size(); ++i)
+    {
+      for(std::size_t e : C.vertex_edges[path[i]]) if(C.other_vertex(e, path[i]) == path[i + 1]) wall[e] = on;
+      if(i > 0) blocked[path[i]] = on;
+    }
+  };
+  // regions: face sets between the walls
+  std::vector<std::size_t> region(F, none), stack;
+  std::size_t number_of_regions = 0;
+  auto flood = [&]() {
+    std::fill(region.begin(), region.end(), none);
+    number_of_regions = 0;
+    for(std::size_t seed = 0; seed < F; ++seed)
+    {
+      if(region[seed] != none) continue;
+      region[seed] = number_of_regions;
+      stack.assign(1, seed);
+      while(!stack.empty())
+      {
+        const std::size_t t = stack.back();
+        stack.pop_back();
+        for(std::size_t e : C.face_edges[t])
+        {
+          const std::size_t u = C.other_face(e, t);
+          if(u != none && !wall[e] && region[u] == none) { region[u] = number_of_regions; stack.push_back(u); }
+        }
+      }
+      ++number_of_regions;
+    }
+  };
+  std::vector<unsigned char> done(cells, 0);
+  // passes 0 and 1: each diagonal inside its cell (its flags' vertices), then also along its
+  // border; cells thinner than that (merged separatrices) wait for pass 2
+  for(int pass = 0; pass < 2; ++pass)
+    for(std::size_t c = 0; c < cells; ++c)
+    {
+      if(done[c]) continue;
+      const std::size_t Mf = msc.cell_maximum(c), m = msc.cell_minimum(c);
+      if(Mf == none || m == none || max_node[Mf] == none || max_node[Mf] == m) { done[c] = 1; ++L.missing_diagonals; continue; }
+      for(std::size_t v : cell_vertices[c]) allowed[v] = pass == 1 || vertex_cell[v] == c;
+      const std::vector<std::size_t> path = route(max_node[Mf], m);
+      for(std::size_t v : cell_vertices[c]) allowed[v] = 0;
+      if(path.empty()) continue;
+      set_walls(path, 1);
+      done[c] = 1;
+      ++L.diagonals;
+    }
+  // pass 2: a diagonal left is needed only if its cell's two saddles still share a region;
+  // it is routed inside that region
+  flood();
+  for(std::size_t c = 0; c < cells; ++c)
+  {
+    if(done[c]) continue;
+    const auto& sad = msc.cell_saddles(c);
+    if(sad.size() < 2) { ++L.missing_diagonals; continue; }
+    auto saddle_region = [&](std::size_t e) { return region[C.edge_faces[e][0]]; };
+    const std::size_t r = saddle_region(sad[0]);
+    if(saddle_region(sad[1]) != r) { ++L.diagonals; continue; }   // already apart: a parallel diagonal does it
+    const std::size_t M = max_node[msc.cell_maximum(c)], m = msc.cell_minimum(c);
+    std::vector<std::size_t> region_vertices;
+    for(std::size_t t = 0; t < F; ++t)
+      if(region[t] == r) for(std::size_t v : C.face_vertices[t]) { if(!allowed[v]) region_vertices.push_back(v); allowed[v] = 1; }
+    for(std::size_t v : region_vertices) cost[v] = mixed[v] ? 8. : 64.;
+    // the cell's own separatrices (where a thin cell's sides have merged), then its flags
+    std::vector<std::size_t> arc_vertices;
+    for(const Separatrix& sep : msc.separatrices())
+    {
+      if(std::find(sad.begin(), sad.end(), sep.saddle) == sad.end()) continue;
+      if(sep.extremum != (sep.ascending ? msc.cell_maximum(c) : m)) continue;
+      if(sep.ascending) { for(std::size_t t : sep.cells) for(std::size_t v : C.face_vertices[t]) arc_vertices.push_back(v); }
+      else arc_vertices.insert(arc_vertices.end(), sep.cells.begin(), sep.cells.end());
+    }
+    for(std::size_t v : arc_vertices) cost[v] = (std::min)(cost[v], 2.);
+    for(std::size_t v : cell_vertices[c]) cost[v] = 1.;
+    bool ok = false;
+    std::vector<std::size_t> tried;
+    for(int attempt = 0; attempt < 4 && !ok; ++attempt)
+    {
+      const std::vector<std::size_t> path = route(M, m);
+      if(path.empty()) break;
+      const std::size_t before = number_of_regions;
+      set_walls(path, 1);
+      flood();
+      // kept if it separates the saddles, or if it cuts the region without splitting it
+      // (a region that is not a disk yet, like a torus with holes, needs such cuts first)
+      ok = saddle_region(sad[0]) != saddle_region(sad[1]) || number_of_regions == before;
+      if(ok) break;
+      set_walls(path, 0);
+      for(std::size_t i = 1; i + 1 < path.size(); ++i) { allowed[path[i]] = 0; tried.push_back(path[i]); }
+    }
+    for(std::size_t v : region_vertices) { allowed[v] = 0; cost[v] = 1.; }
+    for(std::size_t v : arc_vertices) cost[v] = 1.;
+    for(std::size_t v : cell_vertices[c]) cost[v] = 1.;
+    if(ok) ++L.diagonals;
+    else { ++L.missing_diagonals; flood(); }
+  }
+  flood();
+  // each region takes the quad of the saddle edge inside it, else (no saddle, or several)
+  // the quasi-dual quad most of its faces are in
+  L.face_patch.assign(F, none);
+  std::vector<std::vector<std::size_t>> members(number_of_regions);
+  for(std::size_t t = 0; t < F; ++t) members[region[t]].push_back(t);
+  L.regions = number_of_regions;
+  std::vector<std::size_t> region_label(number_of_regions, none), saddles_in(number_of_regions, 0);
+  for(std::size_t k = 0; k < msc.saddles().size(); ++k)
+  {
+    const std::size_t r = region[C.edge_faces[msc.saddles()[k]][0]];
+    ++saddles_in[r];
+    region_label[r] = k;
+  }
+  std::map<std::size_t, std::size_t> votes;
+  for(std::size_t r = 0; r < members.size(); ++r)
+  {
+    if(saddles_in[r] != 1)
+    {
+      votes.clear();
+      for(std::size_t t : members[r]) if(msc.quasi_dual_quad(t) != none) ++votes[msc.quasi_dual_quad(t)];
+      std::size_t best = 0, best_votes = 0;
+      for(const auto& [label, n] : votes) if(n > best_votes) { best = label; best_votes = n; }
+      region_label[r] = best;
+    }
+    for(std::size_t t : members[r]) L.face_patch[t] = region_label[r];
+  }
+  return L;
+}
+
 
 /// The quasi-dual labelling of `msc` by fronts: Morse_smale_complex's quasi-dual face sets,
 /// whose junctions cluster near each extremum, with the faces of a disk around each node
