@@ -6,6 +6,11 @@
 // usage: benchmark_spectral_quadrangulation mesh1 [mesh2 ...]
 //        benchmark_spectral_quadrangulation --morse-smale mesh   (the stage's phases for fields
 //        of ~100, ~1000 and ~10000 saddles: eigenfunctions for P = 100, 1000, 10000 patches)
+//        benchmark_spectral_quadrangulation --quads mesh [P] [d]   (stages 5–6: of 8 candidate
+//        eigenfunctions near P patches, how many give a valid quasi-dual layout; for the first
+//        one, seconds of layout, parameterization and extraction, and the quad mesh quality)
+//        benchmark_spectral_quadrangulation --quads-sphere level [d]   (the same stages on the
+//        cube layout of f = xyz on an icosphere of 10·4^level + 2 vertices)
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
@@ -13,13 +18,22 @@
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
+#include <CGAL/Spectral_quadrangulation/parameterization.h>
+#include <CGAL/Spectral_quadrangulation/quad_extraction.h>
+#include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_layout.h>
 
 #include <sys/resource.h>
 
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <array>
+#include <cstdlib>
+#include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Surface_mesh<K::Point_3> Mesh;
@@ -30,6 +44,38 @@ static double peak_memory_mb()
   rusage r;
   getrusage(RUSAGE_SELF, &r);
   return r.ru_maxrss / 1024.;
+}
+
+static double seconds_since(std::chrono::steady_clock::time_point t)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Stages 5–6 on a complex: layout, parameterization, extraction, quality; one JSON tail.
+static void quad_stages(const Mesh& mesh, const SQ::Morse_smale_complex<Mesh>& msc, int d, std::ostream& os)
+{
+  const auto t0 = std::chrono::steady_clock::now();
+  const SQ::Layout_geometry G = SQ::make_layout_geometry(mesh);
+  SQ::Quad_layout layout;
+  const bool valid = SQ::make_quasi_dual_layout(msc, G.edge_length, layout);
+  const double t_layout = seconds_since(t0);
+  os << ",\"layout_valid\":" << (valid ? "true" : "false") << ",\"seconds_layout\":" << t_layout;
+  if(!valid) { os << ",\"layout_error\":\"" << layout.error() << "\""; return; }
+  layout.set_uniform_subdivision(d);
+  const SQ::Seamless_parameterization S = SQ::compute_seamless_parameterization(layout, G);
+  const SQ::Quad_soup soup = SQ::extract_quad_soup(layout, S, G);
+  Mesh quads;
+  bool extracted = true;
+  try { SQ::quad_soup_to_mesh(soup, quads); } catch(const std::exception&) { extracted = false; }
+  os << ",\"patches\":" << layout.number_of_patches() << ",\"unknowns\":" << S.unknowns
+     << ",\"flipped_faces\":" << S.flipped_faces << ",\"weights\":" << int(S.weights)
+     << ",\"seconds_parameterization\":" << S.seconds << ",\"seconds_extraction\":" << soup.seconds
+     << ",\"unlocated_samples\":" << soup.unlocated_samples << ",\"extracted\":" << (extracted ? "true" : "false");
+  if(!extracted) return;
+  const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
+  os << ",\"quads\":" << Q.quads << ",\"irregular_interior\":" << Q.irregular_interior << ",\"euler\":" << Q.euler_characteristic
+     << ",\"min_scaled_jacobian\":" << Q.scaled_jacobian_min << ",\"angle_deviation_mean\":" << Q.angle_deviation_mean
+     << ",\"hausdorff_relative\":" << Q.hausdorff_relative;
 }
 
 int main(int argc, char** argv)
@@ -62,6 +108,84 @@ int main(int argc, char** argv)
                 << ",\"seconds_quasi_dual\":" << simplified.quasi_dual
                 << ",\"seconds_stage\":" << built.total() + simplified.total() << "}" << std::endl;
     }
+    return 0;
+  }
+  if(std::string(argv[1]) == "--quads-sphere" && argc > 2)
+  {
+    const int level = std::atoi(argv[2]), d = argc > 3 ? std::atoi(argv[3]) : 8;
+    Mesh mesh;
+    {
+      // icosphere by midpoint subdivision, projected
+      const double t = (1. + std::sqrt(5.)) / 2.;
+      std::vector<K::Point_3> P = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                                   {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+      std::vector<std::array<std::size_t, 3>> T = {{0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+                                                   {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+                                                   {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+      for(int l = 0; l < level; ++l)
+      {
+        std::map<std::pair<std::size_t, std::size_t>, std::size_t> mid;
+        auto m = [&](std::size_t a, std::size_t b) {
+          const auto key = std::minmax(a, b);
+          const auto it = mid.find(key);
+          if(it != mid.end()) return it->second;
+          P.push_back(CGAL::midpoint(P[a], P[b]));
+          return mid[key] = P.size() - 1;
+        };
+        std::vector<std::array<std::size_t, 3>> U;
+        for(const auto& f : T)
+        {
+          const std::size_t a = m(f[0], f[1]), b = m(f[1], f[2]), c = m(f[2], f[0]);
+          U.push_back({f[0], a, c}); U.push_back({f[1], b, a}); U.push_back({f[2], c, b}); U.push_back({a, b, c});
+        }
+        T.swap(U);
+      }
+      std::vector<Mesh::Vertex_index> vs;
+      for(const auto& p : P)
+      {
+        const double r = std::sqrt(CGAL::to_double(p.x() * p.x() + p.y() * p.y() + p.z() * p.z()));
+        vs.push_back(mesh.add_vertex(K::Point_3(p.x() / r, p.y() / r, p.z() / r)));
+      }
+      for(const auto& f : T) mesh.add_face(vs[f[0]], vs[f[1]], vs[f[2]]);
+    }
+    Eigen::VectorXd f(mesh.number_of_vertices());
+    for(auto v : mesh.vertices())
+    {
+      const auto& p = mesh.point(v);
+      // a generic rotation of xyz, so that no critical point sits on a vertex
+      const double x = 0.8 * p.x() + 0.6 * p.z(), z = -0.6 * p.x() + 0.8 * p.z(), y = 0.96 * p.y() + 0.28 * z, zz = -0.28 * p.y() + 0.96 * z;
+      f[v] = x * y * zz;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    SQ::Morse_smale_complex<Mesh> msc(mesh, f);
+    std::cout << "{\"mesh\":\"icosphere-" << level << "\",\"vertices\":" << mesh.number_of_vertices() << ",\"d\":" << d
+              << ",\"seconds_complex\":" << seconds_since(t0);
+    quad_stages(mesh, msc, d, std::cout);
+    std::cout << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
+    return 0;
+  }
+  if(std::string(argv[1]) == "--quads" && argc > 2)
+  {
+    Mesh mesh;
+    if(!CGAL::IO::read_polygon_mesh(argv[2], mesh)) return 1;
+    const double patches = argc > 3 ? std::atof(argv[3]) : 100.;
+    const int d = argc > 4 ? std::atoi(argv[4]) : 3;
+    const SQ::Discrete_operators ops = SQ::compute_discrete_operators(mesh);
+    const double sigma = 2. * CGAL_PI * CGAL_PI * patches / ops.total_area;
+    const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 8, sigma);
+    std::size_t valid = 0;
+    std::string first;
+    for(Eigen::Index c = 0; c < band.values.size(); ++c)
+    {
+      SQ::Morse_smale_complex<Mesh> msc(mesh, band.vectors.col(c));
+      msc.simplify(1.0, static_cast<std::size_t>(patches));
+      std::ostringstream os;
+      quad_stages(mesh, msc, d, os);
+      if(os.str().find("\"layout_valid\":true") != std::string::npos && ++valid == 1) first = os.str();
+    }
+    std::cout << "{\"mesh\":\"" << argv[2] << "\",\"vertices\":" << mesh.number_of_vertices() << ",\"target_patches\":" << patches
+              << ",\"d\":" << d << ",\"candidates\":" << band.values.size() << ",\"valid_layouts\":" << valid << first
+              << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
     return 0;
   }
   int status = 0;
