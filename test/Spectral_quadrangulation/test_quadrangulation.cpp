@@ -12,11 +12,14 @@
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_layout.h>
+
+#include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <set>
 #include <vector>
@@ -474,6 +477,49 @@ BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(robustness)
 
+// Either the layout is valid and the whole chain gives a pure-quad mesh, closed iff the input
+// is, with the input's Euler characteristic, or the failure is a message and the later stages
+// refuse the layout with Invalid_input.
+void valid_or_reported(const Mesh& m, const MSC& msc)
+{
+  const auto G = SQ::make_layout_geometry(m);
+  const long chi = long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
+  SQ::Quad_layout L;
+  if(!SQ::make_quasi_dual_layout(msc, G.edge_length, L))
+  {
+    BOOST_TEST(!L.error().empty());
+    BOOST_CHECK_THROW(SQ::compute_seamless_parameterization(L, G), SQ::Invalid_input);
+    BOOST_CHECK_THROW(SQ::extract_quad_soup(L, SQ::Seamless_parameterization(), G), SQ::Invalid_input);
+    return;
+  }
+  L.set_uniform_subdivision(3);
+  const auto S = SQ::compute_seamless_parameterization(L, G);
+  Mesh q;
+  SQ::quad_soup_to_mesh(SQ::extract_quad_soup(L, S, G), q);
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed == CGAL::is_closed(m));
+  BOOST_TEST(Qm.euler_characteristic == chi);
+}
+
+BOOST_AUTO_TEST_CASE(shared_data)
+{
+  // meshes with and without border from ../shared/data
+  const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
+  BOOST_TEST_REQUIRE(dir != nullptr);
+  std::mt19937 rng(5);
+  for(const char* name : {"torus.off", "face.off", "flatmesh.off"})
+  {
+    const Mesh m = read(std::string(dir) + "/" + name);
+    for(int trial = 0; trial < 3; ++trial)
+    {
+      MSC msc(m, random_field(m, rng, 6));
+      msc.simplify(0.02);
+      valid_or_reported(m, msc);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(failures_are_reported_never_silent)
 {
   // complexes of random smooth fields on real meshes: either the layout is valid and the
@@ -483,28 +529,11 @@ BOOST_AUTO_TEST_CASE(failures_are_reported_never_silent)
   for(const char* name : {"meshes/elephant.off", "meshes/knot1.off"})
   {
     const Mesh m = read(CGAL::data_file_path(name));
-    const auto G = SQ::make_layout_geometry(m);
-    const long chi = long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
     for(int trial = 0; trial < 4; ++trial)
     {
       MSC msc(m, random_field(m, rng, 6));
       msc.simplify(0.02);
-      SQ::Quad_layout L;
-      if(!SQ::make_quasi_dual_layout(msc, G.edge_length, L))
-      {
-        BOOST_TEST(!L.error().empty());
-        BOOST_CHECK_THROW(SQ::compute_seamless_parameterization(L, G), SQ::Invalid_input);
-        BOOST_CHECK_THROW(SQ::extract_quad_soup(L, SQ::Seamless_parameterization(), G), SQ::Invalid_input);
-        continue;
-      }
-      L.set_uniform_subdivision(3);
-      const auto S = SQ::compute_seamless_parameterization(L, G);
-      Mesh q;
-      SQ::quad_soup_to_mesh(SQ::extract_quad_soup(L, S, G), q);
-      const auto Qm = SQ::compute_quad_mesh_quality(q);
-      BOOST_TEST(Qm.faces == Qm.quads);
-      BOOST_TEST(Qm.closed);
-      BOOST_TEST(Qm.euler_characteristic == chi);
+      valid_or_reported(m, msc);
     }
   }
 }

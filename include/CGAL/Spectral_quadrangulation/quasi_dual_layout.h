@@ -32,6 +32,7 @@ struct Layout_labels
   std::vector<std::size_t> nodes;
   std::size_t diagonals = 0;          // cells split by a path
   std::size_t missing_diagonals = 0;  // cells with no path (blocked, or no extremum)
+  std::vector<std::size_t> missing_cells;
   std::size_t regions = 0;            // face sets between the paths (= quads when all is well)
 };
 
@@ -221,7 +222,7 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
     {
       if(done[c]) continue;
       const std::size_t Mf = msc.cell_maximum(c), m = msc.cell_minimum(c);
-      if(Mf == none || m == none || max_node[Mf] == none || max_node[Mf] == m) { done[c] = 1; ++L.missing_diagonals; continue; }
+      if(Mf == none || m == none || max_node[Mf] == none || max_node[Mf] == m) { done[c] = 1; ++L.missing_diagonals; L.missing_cells.push_back(c); continue; }
       for(std::size_t v : cell_vertices[c]) allowed[v] = pass == 1 || vertex_cell[v] == c;
       const std::vector<std::size_t> path = route(max_node[Mf], m);
       for(std::size_t v : cell_vertices[c]) allowed[v] = 0;
@@ -237,7 +238,7 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
   {
     if(done[c]) continue;
     const auto& sad = msc.cell_saddles(c);
-    if(sad.size() < 2) { ++L.missing_diagonals; continue; }
+    if(sad.size() < 2) { ++L.missing_diagonals; L.missing_cells.push_back(c); continue; }
     auto saddle_region = [&](std::size_t e) { return region[C.edge_faces[e][0]]; };
     const std::size_t r = saddle_region(sad[0]);
     if(saddle_region(sad[1]) != r) { ++L.diagonals; continue; }   // already apart: a parallel diagonal does it
@@ -277,7 +278,7 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
     for(std::size_t v : arc_vertices) cost[v] = 1.;
     for(std::size_t v : cell_vertices[c]) cost[v] = 1.;
     if(ok) ++L.diagonals;
-    else { ++L.missing_diagonals; flood(); }
+    else { ++L.missing_diagonals; L.missing_cells.push_back(c); flood(); }
   }
   flood();
   // each region takes the quad of the saddle edge inside it, else (no saddle, or several)
