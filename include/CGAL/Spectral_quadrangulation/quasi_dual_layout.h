@@ -20,6 +20,7 @@
 #include <map>
 #include <queue>
 #include <set>
+#include <tuple>
 #include <vector>
 
 namespace CGAL {
@@ -112,32 +113,37 @@ inline std::map<std::size_t, std::array<double, 2>> unfold_disk(const Triangle_c
 
 } // namespace internal
 
-template <class TriangleMesh>
-Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>& msc, const std::vector<double>& edge_length)
+namespace internal {
+
+// What the diagonal router needs, on whatever complex it routes on (the mesh itself, or its
+// barycentric subdivision).
+struct Diagonal_problem
 {
-  const internal::Triangle_complex& C = msc.triangle_complex();
-  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = internal::no_cell;
+  const Triangle_complex* complex = nullptr;
+  std::vector<double> edge_length;
+  std::vector<std::size_t> nodes;
+  std::vector<std::size_t> cell_max, cell_min;                 // node vertices (none: no diagonal)
+  std::vector<std::vector<std::size_t>> cell_saddles;          // quad ids of each cell's saddles
+  std::vector<std::size_t> saddle_face;                        // a face inside each quad
+  std::vector<unsigned char> blocked;                          // nodes and saddle vertices
+  std::vector<std::size_t> vertex_cell;                        // the cell of all faces/flags at v
+  std::vector<unsigned char> mixed;
+  std::vector<std::vector<std::size_t>> cell_vertices, arc_vertices;   // sorted
+  std::vector<std::size_t> face_vote;                          // fallback label per face
+};
+
+inline Layout_labels route_diagonals(const Diagonal_problem& P)
+{
+  const Triangle_complex& C = *P.complex;
+  const std::vector<double>& edge_length = P.edge_length;
+  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = no_cell;
   Layout_labels L;
-  std::vector<std::size_t> max_node;
-  L.nodes = internal::node_vertices(msc, max_node);
-  std::vector<unsigned char> blocked(V, 0), wall(C.number_of_edges(), 0);
-  for(std::size_t v : L.nodes) blocked[v] = 1;
-  // a diagonal must pass no saddle: each saddle stays inside its own quad
-  for(std::size_t e : msc.saddles()) for(std::size_t v : C.edge_vertices[e]) blocked[v] = 1;
-  // per vertex: the cell of all its flags (none when they differ), and the cells it touches
-  std::vector<std::size_t> vertex_cell(V, none);
-  std::vector<unsigned char> mixed(V, 0);
-  std::vector<std::vector<std::size_t>> cell_vertices(msc.number_of_cells());
-  for(std::size_t fl = 0; fl < 6 * F; ++fl)
-  {
-    const std::size_t t = fl / 6, k = (fl % 6) / 2;
-    const std::size_t v = C.face_vertices[t][fl % 2 == 0 ? k : (k + 2) % 3], c = msc.flag_cell(fl);
-    if(vertex_cell[v] == none && !mixed[v]) vertex_cell[v] = c;
-    else if(vertex_cell[v] != c) { vertex_cell[v] = none; mixed[v] = 1; }
-    cell_vertices[c].push_back(v);
-  }
-  for(auto& cv : cell_vertices) { std::sort(cv.begin(), cv.end()); cv.erase(std::unique(cv.begin(), cv.end()), cv.end()); }
-  const std::size_t cells = msc.number_of_cells();
+  L.nodes = P.nodes;
+  std::vector<unsigned char> blocked = P.blocked, wall(C.number_of_edges(), 0);
+  const std::vector<std::size_t>& vertex_cell = P.vertex_cell;
+  const std::vector<unsigned char>& mixed = P.mixed;
+  const auto& cell_vertices = P.cell_vertices;
+  const std::size_t cells = P.cell_max.size();
   // the one-ring of a node is kept for the diagonals that end there: one passing by could
   // close the ring and leave no way in for the others
   std::vector<std::array<std::size_t, 2>> ring_node(V, {none, none});
@@ -221,10 +227,10 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
     for(std::size_t c = 0; c < cells; ++c)
     {
       if(done[c]) continue;
-      const std::size_t Mf = msc.cell_maximum(c), m = msc.cell_minimum(c);
-      if(Mf == none || m == none || max_node[Mf] == none || max_node[Mf] == m) { done[c] = 1; ++L.missing_diagonals; L.missing_cells.push_back(c); continue; }
+      const std::size_t M = P.cell_max[c], m = P.cell_min[c];
+      if(M == none || m == none || M == m) { done[c] = 1; ++L.missing_diagonals; L.missing_cells.push_back(c); continue; }
       for(std::size_t v : cell_vertices[c]) allowed[v] = pass == 1 || vertex_cell[v] == c;
-      const std::vector<std::size_t> path = route(max_node[Mf], m);
+      const std::vector<std::size_t> path = route(M, m);
       for(std::size_t v : cell_vertices[c]) allowed[v] = 0;
       if(path.empty()) continue;
       set_walls(path, 1);
@@ -237,25 +243,18 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
   for(std::size_t c = 0; c < cells; ++c)
   {
     if(done[c]) continue;
-    const auto& sad = msc.cell_saddles(c);
+    const auto& sad = P.cell_saddles[c];
     if(sad.size() < 2) { ++L.missing_diagonals; L.missing_cells.push_back(c); continue; }
-    auto saddle_region = [&](std::size_t e) { return region[C.edge_faces[e][0]]; };
+    auto saddle_region = [&](std::size_t k) { return region[P.saddle_face[k]]; };
     const std::size_t r = saddle_region(sad[0]);
     if(saddle_region(sad[1]) != r) { ++L.diagonals; continue; }   // already apart: a parallel diagonal does it
-    const std::size_t M = max_node[msc.cell_maximum(c)], m = msc.cell_minimum(c);
+    const std::size_t M = P.cell_max[c], m = P.cell_min[c];
     std::vector<std::size_t> region_vertices;
     for(std::size_t t = 0; t < F; ++t)
       if(region[t] == r) for(std::size_t v : C.face_vertices[t]) { if(!allowed[v]) region_vertices.push_back(v); allowed[v] = 1; }
     for(std::size_t v : region_vertices) cost[v] = mixed[v] ? 8. : 64.;
     // the cell's own separatrices (where a thin cell's sides have merged), then its flags
-    std::vector<std::size_t> arc_vertices;
-    for(const Separatrix& sep : msc.separatrices())
-    {
-      if(std::find(sad.begin(), sad.end(), sep.saddle) == sad.end()) continue;
-      if(sep.extremum != (sep.ascending ? msc.cell_maximum(c) : m)) continue;
-      if(sep.ascending) { for(std::size_t t : sep.cells) for(std::size_t v : C.face_vertices[t]) arc_vertices.push_back(v); }
-      else arc_vertices.insert(arc_vertices.end(), sep.cells.begin(), sep.cells.end());
-    }
+    const std::vector<std::size_t>& arc_vertices = P.arc_vertices[c];
     for(std::size_t v : arc_vertices) cost[v] = (std::min)(cost[v], 2.);
     for(std::size_t v : cell_vertices[c]) cost[v] = 1.;
     bool ok = false;
@@ -288,9 +287,9 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
   for(std::size_t t = 0; t < F; ++t) members[region[t]].push_back(t);
   L.regions = number_of_regions;
   std::vector<std::size_t> region_label(number_of_regions, none), saddles_in(number_of_regions, 0);
-  for(std::size_t k = 0; k < msc.saddles().size(); ++k)
+  for(std::size_t k = 0; k < P.saddle_face.size(); ++k)
   {
-    const std::size_t r = region[C.edge_faces[msc.saddles()[k]][0]];
+    const std::size_t r = region[P.saddle_face[k]];
     ++saddles_in[r];
     region_label[r] = k;
   }
@@ -300,7 +299,7 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
     if(saddles_in[r] != 1)
     {
       votes.clear();
-      for(std::size_t t : members[r]) if(msc.quasi_dual_quad(t) != none) ++votes[msc.quasi_dual_quad(t)];
+      for(std::size_t t : members[r]) if(P.face_vote[t] != none) ++votes[P.face_vote[t]];
       std::size_t best = 0, best_votes = 0;
       for(const auto& [label, n] : votes) if(n > best_votes) { best = label; best_votes = n; }
       region_label[r] = best;
@@ -310,6 +309,74 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
   return L;
 }
 
+} // namespace internal
+
+/// The quasi-dual labelling of `msc` by diagonals: each primal cell is split along a shortest
+/// path (edge lengths `edge_length`, one per edge of `msc.triangle_complex()`) from its
+/// maximum's node to its minimum's node, through the cell where it can; the paths of different
+/// cells share no vertex but nodes. The faces between the paths form the quads; each region
+/// takes the quad of the saddle inside it (else the one `msc.quasi_dual_quad` gives most of
+/// its faces).
+template <class TriangleMesh>
+Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>& msc, const std::vector<double>& edge_length)
+{
+  const internal::Triangle_complex& C = msc.triangle_complex();
+  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = internal::no_cell;
+  internal::Diagonal_problem P;
+  P.complex = &C;
+  P.edge_length = edge_length;
+  std::vector<std::size_t> max_node;
+  P.nodes = internal::node_vertices(msc, max_node);
+  P.blocked.assign(V, 0);
+  for(std::size_t v : P.nodes) P.blocked[v] = 1;
+  // a diagonal must pass no saddle: each saddle stays inside its own quad
+  for(std::size_t e : msc.saddles()) for(std::size_t v : C.edge_vertices[e]) P.blocked[v] = 1;
+  for(std::size_t e : msc.saddles()) P.saddle_face.push_back(C.edge_faces[e][0]);
+  std::map<std::size_t, std::size_t> quad_of;
+  for(std::size_t k = 0; k < msc.saddles().size(); ++k) quad_of[msc.saddles()[k]] = k;
+  const std::size_t cells = msc.number_of_cells();
+  P.cell_max.assign(cells, none);
+  P.cell_min.assign(cells, none);
+  P.cell_saddles.assign(cells, {});
+  for(std::size_t c = 0; c < cells; ++c)
+  {
+    if(msc.cell_maximum(c) != none) P.cell_max[c] = max_node[msc.cell_maximum(c)];
+    P.cell_min[c] = msc.cell_minimum(c);
+    for(std::size_t e : msc.cell_saddles(c)) P.cell_saddles[c].push_back(quad_of[e]);
+  }
+  // per vertex: the cell of all its flags (none when they differ), and the cells it touches
+  P.vertex_cell.assign(V, none);
+  P.mixed.assign(V, 0);
+  P.cell_vertices.assign(cells, {});
+  for(std::size_t fl = 0; fl < 6 * F; ++fl)
+  {
+    const std::size_t t = fl / 6, k = (fl % 6) / 2;
+    const std::size_t v = C.face_vertices[t][fl % 2 == 0 ? k : (k + 2) % 3], c = msc.flag_cell(fl);
+    if(P.vertex_cell[v] == none && !P.mixed[v]) P.vertex_cell[v] = c;
+    else if(P.vertex_cell[v] != c) { P.vertex_cell[v] = none; P.mixed[v] = 1; }
+    P.cell_vertices[c].push_back(v);
+  }
+  for(auto& cv : P.cell_vertices) { std::sort(cv.begin(), cv.end()); cv.erase(std::unique(cv.begin(), cv.end()), cv.end()); }
+  // each cell's own separatrices: to a thin cell's extremum its sides have merged there
+  P.arc_vertices.assign(cells, {});
+  std::map<std::tuple<std::size_t, std::size_t, bool>, std::vector<std::size_t>> arcs;   // (saddle, extremum, ascending)
+  for(const Separatrix& sep : msc.separatrices())
+  {
+    auto& a = arcs[{sep.saddle, sep.extremum, sep.ascending}];
+    if(sep.ascending) { for(std::size_t t : sep.cells) for(std::size_t v : C.face_vertices[t]) a.push_back(v); }
+    else a.insert(a.end(), sep.cells.begin(), sep.cells.end());
+  }
+  for(std::size_t c = 0; c < cells; ++c)
+    for(std::size_t e : msc.cell_saddles(c))
+      for(bool up : {true, false})
+      {
+        const auto it = arcs.find({e, up ? msc.cell_maximum(c) : msc.cell_minimum(c), up});
+        if(it != arcs.end()) P.arc_vertices[c].insert(P.arc_vertices[c].end(), it->second.begin(), it->second.end());
+      }
+  P.face_vote.resize(F);
+  for(std::size_t t = 0; t < F; ++t) P.face_vote[t] = msc.quasi_dual_quad(t);
+  return internal::route_diagonals(P);
+}
 
 /// The quasi-dual labelling of `msc` by fronts: Morse_smale_complex's quasi-dual face sets,
 /// whose junctions cluster near each extremum, with the faces of a disk around each node
