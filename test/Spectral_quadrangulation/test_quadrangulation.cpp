@@ -473,6 +473,41 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
   }
 }
 
+BOOST_AUTO_TEST_CASE(barycentric_subdivision_and_harmonic_split)
+{
+  // the subdivision: V + E + F vertices, 6F faces, the same Euler characteristic and area;
+  // the harmonic split of the cells of xyz on it gives the cube layout again
+  const Mesh m = unit_sphere(3);
+  const MSC msc(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  const auto G = SQ::make_layout_geometry(m);
+  const auto B = SQ::make_barycentric_subdivision(msc.triangle_complex(), G);
+  const auto& R = B->complex;
+  BOOST_TEST(R.number_of_vertices() == m.number_of_vertices() + m.number_of_edges() + m.number_of_faces());
+  BOOST_TEST(R.number_of_faces() == 6 * m.number_of_faces());
+  BOOST_TEST(long(R.number_of_vertices()) - long(R.number_of_edges()) + long(R.number_of_faces()) == 2);
+  auto area = [](const SQ::internal::Triangle_complex& C, const std::vector<double>& len) {
+    double a = 0;
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+      a += SQ::internal::triangle_area_from_lengths(len[C.face_edges[t][0]], len[C.face_edges[t][1]], len[C.face_edges[t][2]]);
+    return a;
+  };
+  const double A = area(msc.triangle_complex(), G.edge_length);
+  BOOST_TEST(std::abs(area(R, B->geometry.edge_length) - A) < 1e-12 * A);
+  const SQ::Layout_labels labels = SQ::quasi_dual_labels_by_harmonic_split(msc, *B);
+  SQ::Quad_layout L(R, labels.face_patch, labels.nodes);
+  BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  BOOST_TEST(L.number_of_patches() == 6u);
+  BOOST_TEST(L.nodes().size() == 8u);
+  L.set_uniform_subdivision(3);
+  const auto S = SQ::compute_seamless_parameterization(L, B->geometry);
+  BOOST_TEST(S.flipped_faces == 0u);
+  const Mesh q = quads_of(SQ::extract_quad_soup(L, S, B->geometry));
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.quads == 54u);
+  BOOST_TEST(Qm.irregular_interior == 8u);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(robustness)

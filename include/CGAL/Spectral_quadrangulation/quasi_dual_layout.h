@@ -12,12 +12,14 @@
 
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/Quad_layout.h>
+#include <CGAL/Spectral_quadrangulation/parameterization.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <queue>
 #include <set>
 #include <tuple>
@@ -378,32 +380,14 @@ Layout_labels quasi_dual_labels_by_paths(const Morse_smale_complex<TriangleMesh>
   return internal::route_diagonals(P);
 }
 
-/// The quasi-dual labelling of `msc` by fronts: Morse_smale_complex's quasi-dual face sets,
-/// whose junctions cluster near each extremum, with the faces of a disk around each node
-/// relabelled as a "pie" (each takes the label of the nearest face just outside the disk, by
-/// polar angle in the disk's unfolding). The disk reaches one ring past the node's farthest
-/// junction, and stays clear of the other nodes.
-template <class TriangleMesh>
-Layout_labels quasi_dual_labels_by_fronts(const Morse_smale_complex<TriangleMesh>& msc, const std::vector<double>& edge_length)
+namespace internal {
+
+// Relabels the faces of a disk around each node as a "pie": each takes the label of the face
+// just outside the disk nearest in polar angle (in the disk's unfolding). The disk reaches
+// one ring past the farthest junction nearest to the node, and stays clear of other nodes.
+inline void pie_at_nodes(const Triangle_complex& C, const std::vector<double>& edge_length, Layout_labels& L)
 {
-  const internal::Triangle_complex& C = msc.triangle_complex();
-  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = internal::no_cell;
-  Layout_labels L;
-  L.face_patch.resize(F);
-  for(std::size_t t = 0; t < F; ++t) L.face_patch[t] = msc.quasi_dual_quad(t);
-  for(bool changed = true; changed;)   // faces of no quad take a neighbour's label
-  {
-    changed = false;
-    for(std::size_t t = 0; t < F; ++t)
-      if(L.face_patch[t] == none)
-        for(std::size_t e : C.face_edges[t])
-        {
-          const std::size_t u = C.other_face(e, t);
-          if(u != none && L.face_patch[u] != none) { L.face_patch[t] = L.face_patch[u]; changed = true; break; }
-        }
-  }
-  std::vector<std::size_t> max_node;
-  L.nodes = internal::node_vertices(msc, max_node);
+  const std::size_t V = C.number_of_vertices(), none = no_cell;
   // nearest node (in rings) of every vertex, and each node's farthest junction and nearest rival
   std::vector<std::size_t> nearest(V, none);
   std::vector<int> dist(V, -1);
@@ -448,7 +432,7 @@ Layout_labels quasi_dual_labels_by_fronts(const Morse_smale_complex<TriangleMesh
         }
       ring.swap(next);
     }
-    const auto uv = internal::unfold_disk(C, edge_length, x, depth);
+    const auto uv = unfold_disk(C, edge_length, x, depth);
     std::set<std::size_t> candidates;
     for(const auto& [v, d] : depth) if(d <= k) for(std::size_t t : C.vertex_faces[v]) candidates.insert(t);
     std::vector<std::size_t> disk;
@@ -485,6 +469,237 @@ Layout_labels quasi_dual_labels_by_fronts(const Morse_smale_complex<TriangleMesh
       }
     }
   }
+}
+
+} // namespace internal
+
+/// The quasi-dual labelling of `msc` by fronts: Morse_smale_complex's quasi-dual face sets,
+/// whose junctions cluster near each extremum, with the faces of a disk around each node
+/// relabelled as a "pie" (each takes the label of the nearest face just outside the disk, by
+/// polar angle in the disk's unfolding). The disk reaches one ring past the node's farthest
+/// junction, and stays clear of the other nodes.
+template <class TriangleMesh>
+Layout_labels quasi_dual_labels_by_fronts(const Morse_smale_complex<TriangleMesh>& msc, const std::vector<double>& edge_length)
+{
+  const internal::Triangle_complex& C = msc.triangle_complex();
+  const std::size_t F = C.number_of_faces(), V = C.number_of_vertices(), none = internal::no_cell;
+  Layout_labels L;
+  L.face_patch.resize(F);
+  for(std::size_t t = 0; t < F; ++t) L.face_patch[t] = msc.quasi_dual_quad(t);
+  for(bool changed = true; changed;)   // faces of no quad take a neighbour's label
+  {
+    changed = false;
+    for(std::size_t t = 0; t < F; ++t)
+      if(L.face_patch[t] == none)
+        for(std::size_t e : C.face_edges[t])
+        {
+          const std::size_t u = C.other_face(e, t);
+          if(u != none && L.face_patch[u] != none) { L.face_patch[t] = L.face_patch[u]; changed = true; break; }
+        }
+  }
+  std::vector<std::size_t> max_node;
+  L.nodes = internal::node_vertices(msc, max_node);
+  internal::pie_at_nodes(C, edge_length, L);
+  return L;
+}
+
+/// The barycentric subdivision of a triangle complex, with its geometry: vertex v < V is a
+/// mesh vertex, V + e the midpoint of edge e, V + E + t the centre of face t; face
+/// 6t + 2k + j is the flag (face t, its edge k, vertex k (j = 0) or k − 1 (j = 1)) of
+/// Morse_smale_complex, so its cells are exact face sets here. Same surface, same geometry.
+struct Barycentric_subdivision
+{
+  internal::Triangle_complex complex;
+  Layout_geometry geometry;
+};
+
+inline std::unique_ptr<Barycentric_subdivision> make_barycentric_subdivision(const internal::Triangle_complex& C,
+                                                                             const Layout_geometry& G)
+{
+  const std::size_t V = C.number_of_vertices(), E = C.number_of_edges(), F = C.number_of_faces(), none = internal::no_cell;
+  auto out = std::make_unique<Barycentric_subdivision>();
+  internal::Triangle_complex& R = out->complex;
+  Layout_geometry& RG = out->geometry;
+  const std::size_t RV = V + E + F;
+  R.vertex_edges.assign(RV, {});
+  R.vertex_faces.assign(RV, {});
+  R.face_vertices.resize(6 * F);
+  R.face_edges.resize(6 * F);
+  RG.cotangent.resize(6 * F);
+  std::map<std::pair<std::size_t, std::size_t>, std::size_t> edge_id;
+  auto edge_of = [&](std::size_t a, std::size_t b, double length) {
+    const auto key = std::minmax(a, b);
+    const auto it = edge_id.find(key);
+    if(it != edge_id.end()) return it->second;
+    const std::size_t e = R.edge_vertices.size();
+    R.edge_vertices.push_back({a, b});
+    R.edge_faces.push_back({none, none});
+    R.vertex_edges[a].push_back(e);
+    R.vertex_edges[b].push_back(e);
+    RG.edge_length.push_back(length);
+    edge_id.emplace(key, e);
+    return e;
+  };
+  for(std::size_t t = 0; t < F; ++t)
+  {
+    // the face in the plane, from its edge lengths (edge k joins v_{k−1} and v_k)
+    const double l0 = G.edge_length[C.face_edges[t][0]], l1 = G.edge_length[C.face_edges[t][1]], l2 = G.edge_length[C.face_edges[t][2]];
+    std::array<std::array<double, 2>, 3> P;
+    P[0] = {0., 0.};
+    P[1] = {l1, 0.};
+    const double x = l1 > 0 ? (l0 * l0 - l2 * l2 + l1 * l1) / (2 * l1) : 0.;
+    P[2] = {x, std::sqrt((std::max)(0., l0 * l0 - x * x))};
+    const std::array<double, 2> centre{(P[0][0] + P[1][0] + P[2][0]) / 3, (P[0][1] + P[1][1] + P[2][1]) / 3};
+    for(std::size_t k = 0; k < 3; ++k)
+      for(std::size_t j = 0; j < 2; ++j)
+      {
+        const std::size_t fl = 6 * t + 2 * k + j, e = C.face_edges[t][k];
+        const std::size_t a = C.face_vertices[t][(k + 2) % 3], b = C.face_vertices[t][k];
+        const std::array<double, 2> pm{(P[(k + 2) % 3][0] + P[k][0]) / 2, (P[(k + 2) % 3][1] + P[k][1]) / 2};
+        std::array<std::size_t, 3> v;
+        std::array<std::array<double, 2>, 3> q;
+        if(j == 0) { v = {V + e, b, V + E + t}; q = {pm, P[k], centre}; }
+        else { v = {a, V + e, V + E + t}; q = {P[(k + 2) % 3], pm, centre}; }
+        R.face_vertices[fl] = v;
+        for(std::size_t i = 0; i < 3; ++i)
+        {
+          const auto& p0 = q[(i + 2) % 3];
+          const auto& p1 = q[i];
+          const std::size_t re = edge_of(v[(i + 2) % 3], v[i], std::hypot(p1[0] - p0[0], p1[1] - p0[1]));
+          R.face_edges[fl][i] = re;
+          auto& ef = R.edge_faces[re];
+          (ef[0] == none ? ef[0] : ef[1]) = fl;
+          R.vertex_faces[v[i]].push_back(fl);
+          // cotangent at corner i
+          const auto& o = q[i];
+          const auto& u = q[(i + 1) % 3];
+          const auto& w = q[(i + 2) % 3];
+          const double ax = u[0] - o[0], ay = u[1] - o[1], bx = w[0] - o[0], by = w[1] - o[1];
+          const double cross = std::abs(ax * by - ay * bx);
+          RG.cotangent[fl][i] = cross > 0 ? (ax * bx + ay * by) / cross : 0.;
+        }
+      }
+  }
+  if(!G.point.empty())
+  {
+    RG.point.resize(RV);
+    for(std::size_t v = 0; v < V; ++v) RG.point[v] = G.point[v];
+    for(std::size_t e = 0; e < E; ++e)
+      for(int d = 0; d < 3; ++d) RG.point[V + e][d] = 0.5 * (G.point[C.edge_vertices[e][0]][d] + G.point[C.edge_vertices[e][1]][d]);
+    for(std::size_t t = 0; t < F; ++t)
+      for(int d = 0; d < 3; ++d)
+        RG.point[V + E + t][d] = (G.point[C.face_vertices[t][0]][d] + G.point[C.face_vertices[t][1]][d] + G.point[C.face_vertices[t][2]][d]) / 3;
+  }
+  return out;
+}
+
+/// The quasi-dual labelling of `msc` on the barycentric subdivision `B` by harmonic splits:
+/// in each cell (exact on `B`) the function h, harmonic inside (graph Laplacian), 0 on the
+/// separatrices of one of its saddles and 1 on those of the other, has its ½ level set from
+/// the cell's maximum to its minimum, the only points where the two sides meet: faces with
+/// h < ½ go to the first saddle's quad, the others to the second's. The quads of an extremum
+/// therefore meet at its node, and a thin cell (merged separatrices) is split along them.
+/// Status: exact on the analytic complexes of the tests; on complexes of real meshes some
+/// junctions still sit one ring away from their node (patches with 5 or 6 corners), so
+/// make_quasi_dual_layout() does not use it yet.
+template <class TriangleMesh>
+Layout_labels quasi_dual_labels_by_harmonic_split(const Morse_smale_complex<TriangleMesh>& msc, const Barycentric_subdivision& B)
+{
+  const internal::Triangle_complex& C = msc.triangle_complex();
+  const internal::Triangle_complex& R = B.complex;
+  const std::size_t V = C.number_of_vertices(), E = C.number_of_edges(), F = C.number_of_faces(), none = internal::no_cell;
+  const std::size_t RV = R.number_of_vertices(), cells = msc.number_of_cells();
+  Layout_labels L;
+  for(std::size_t v : msc.minima()) L.nodes.push_back(v);
+  for(std::size_t t : msc.maxima()) L.nodes.push_back(V + E + t);
+  std::map<std::size_t, std::size_t> quad_of;
+  for(std::size_t k = 0; k < msc.saddles().size(); ++k) quad_of[msc.saddles()[k]] = k;
+  // the vertices of each separatrix on the subdivision
+  std::map<std::size_t, std::vector<std::size_t>> saddle_arcs;   // saddle edge → its arcs' vertices
+  for(const Separatrix& sep : msc.separatrices())
+  {
+    auto& a = saddle_arcs[sep.saddle];
+    a.push_back(V + sep.saddle);
+    for(std::size_t i = 0; i < sep.cells.size(); ++i)
+    {
+      const std::size_t x = sep.cells[i];
+      a.push_back(sep.ascending ? V + E + x : x);
+      if(i + 1 == sep.cells.size()) break;
+      const std::size_t y = sep.cells[i + 1];
+      if(sep.ascending) { for(std::size_t e : C.face_edges[x]) if(C.other_face(e, x) == y) a.push_back(V + e); }
+      else { for(std::size_t e : C.vertex_edges[x]) if(C.other_vertex(e, x) == y) a.push_back(V + e); }
+    }
+  }
+  // vertex cells: interior vertices (all faces in one cell) are the unknowns
+  std::vector<std::size_t> vertex_cell(RV, none);
+  std::vector<unsigned char> mixed(RV, 0);
+  for(std::size_t fl = 0; fl < 6 * F; ++fl)
+    for(std::size_t v : R.face_vertices[fl])
+    {
+      const std::size_t c = msc.flag_cell(fl);
+      if(vertex_cell[v] == none && !mixed[v]) vertex_cell[v] = c;
+      else if(vertex_cell[v] != c) { vertex_cell[v] = none; mixed[v] = 1; }
+    }
+  // boundary values per cell: 0 on its first saddle's arcs, 1 on its second's, ½ elsewhere
+  std::vector<std::map<std::size_t, double>> boundary(cells);
+  for(std::size_t c = 0; c < cells; ++c)
+  {
+    const auto& sad = msc.cell_saddles(c);
+    if(sad.size() < 2) continue;
+    for(int side = 0; side < 2; ++side)
+      for(std::size_t v : saddle_arcs[sad[side]])
+      {
+        auto it = boundary[c].find(v);
+        if(it == boundary[c].end()) boundary[c][v] = side;
+        else if(it->second != side) it->second = 0.5;
+      }
+  }
+  auto value_for = [&](std::size_t c, std::size_t v) {
+    const auto it = boundary[c].find(v);
+    return it == boundary[c].end() ? 0.5 : it->second;
+  };
+  std::vector<Eigen::Index> unknown(RV, -1);
+  Eigen::Index n = 0;
+  for(std::size_t v = 0; v < RV; ++v)
+    if(vertex_cell[v] != none && msc.cell_saddles(vertex_cell[v]).size() >= 2 && !boundary[vertex_cell[v]].count(v)) unknown[v] = n++;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
+  for(std::size_t v = 0; v < RV; ++v)
+  {
+    if(unknown[v] < 0) continue;
+    const std::size_t c = vertex_cell[v];
+    double diagonal = 1e-9;   // keeps a cell piece with no boundary value solvable (h = ½ there)
+    rhs[unknown[v]] += 0.5e-9;
+    for(std::size_t e : R.vertex_edges[v])
+    {
+      const std::size_t w = R.other_vertex(e, v);
+      diagonal += 1.;
+      if(unknown[w] >= 0) triplets.emplace_back(unknown[v], unknown[w], -1.);
+      else rhs[unknown[v]] += value_for(c, w);
+    }
+    triplets.emplace_back(unknown[v], unknown[v], diagonal);
+  }
+  Eigen::VectorXd h;
+  if(n > 0)
+  {
+    Eigen::SparseMatrix<double> A(n, n);
+    A.setFromTriplets(triplets.begin(), triplets.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+    if(solver.info() != Eigen::Success) throw Quadrangulation_failure("quasi-dual layout: the harmonic split failed");
+    h = solver.solve(rhs);
+  }
+  L.face_patch.assign(6 * F, none);
+  for(std::size_t fl = 0; fl < 6 * F; ++fl)
+  {
+    const std::size_t c = msc.flag_cell(fl);
+    const auto& sad = msc.cell_saddles(c);
+    if(sad.empty()) { L.face_patch[fl] = msc.quasi_dual_quad(fl / 6) == none ? 0 : msc.quasi_dual_quad(fl / 6); continue; }
+    if(sad.size() == 1) { L.face_patch[fl] = quad_of[sad[0]]; continue; }
+    double mean = 0;
+    for(std::size_t v : R.face_vertices[fl]) mean += (unknown[v] >= 0 ? h[unknown[v]] : value_for(c, v)) / 3;
+    L.face_patch[fl] = quad_of[sad[mean < 0.5 ? 0 : 1]];
+  }
+  L.diagonals = cells;
   return L;
 }
 
@@ -497,7 +712,6 @@ bool make_quasi_dual_layout(const Morse_smale_complex<TriangleMesh>& msc, const 
   Layout_labels L = quasi_dual_labels_by_paths(msc, edge_length);
   layout = Quad_layout(msc.triangle_complex(), L.face_patch, L.nodes);
   if(layout.is_valid()) return true;
-  const std::string first = layout.error();
   L = quasi_dual_labels_by_fronts(msc, edge_length);
   layout = Quad_layout(msc.triangle_complex(), L.face_patch, L.nodes);
   return layout.is_valid();
