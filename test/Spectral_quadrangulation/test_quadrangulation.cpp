@@ -508,6 +508,42 @@ BOOST_AUTO_TEST_CASE(barycentric_subdivision_and_harmonic_split)
   BOOST_TEST(Qm.scaled_jacobian_min > 0);
 }
 
+BOOST_AUTO_TEST_CASE(merged_node_clusters)
+{
+  // Figure 2 sampled on the vertices: one maximum's cells are pinched, so the harmonic split
+  // leaves a junction on the merged separatrix next to the node (5 corners); merging it into
+  // the node (zero-length side) gives the four unit squares and a perfect periodic grid
+  const int N = 22;
+  Mesh m = flat_torus(N, N, 2. / N);
+  auto len = flat_torus_lengths(m, N, N, 2. / N);
+  Eigen::VectorXd f(N * N);
+  for(int v = 0; v < N * N; ++v) f[v] = std::cos(CGAL_PI * (v % N) * 2. / N) * std::cos(CGAL_PI * (v / N) * 2. / N);
+  const MSC msc(m, f);
+  auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
+  for(auto v : m.vertices()) G.point.push_back({m.point(v).x(), m.point(v).y(), 0.});   // connectivity only
+  const auto B = SQ::make_barycentric_subdivision(msc.triangle_complex(), G);
+  const SQ::Layout_labels labels = SQ::quasi_dual_labels_by_harmonic_split(msc, *B);
+  BOOST_TEST(!SQ::Quad_layout(B->complex, labels.face_patch, labels.nodes).is_valid());
+  SQ::Quad_layout L(B->complex, labels.face_patch, labels.nodes, 4);
+  BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  BOOST_TEST(L.number_of_patches() == 4u);
+  BOOST_TEST(L.nodes().size() == 4u);
+  for(std::size_t v : L.nodes()) BOOST_TEST(L.node_valence(v) == 4u);
+  for(int d = 2; d <= 4; ++d)
+  {
+    L.set_uniform_subdivision(d);
+    const auto S = SQ::compute_seamless_parameterization(L, B->geometry);
+    BOOST_TEST(S.flipped_faces == 0u);
+    BOOST_TEST(S.degenerate_faces > 0u);   // the faces along the merged side
+    BOOST_TEST(seam_gap(L, S) < 1e-10);
+    const Mesh q = quads_of(SQ::extract_quad_soup(L, S, B->geometry));
+    const auto Qm = SQ::compute_quad_mesh_quality(q);
+    BOOST_TEST(Qm.quads == std::size_t(4 * d * d));
+    BOOST_TEST(Qm.irregular_interior == 0u);
+    BOOST_TEST(Qm.euler_characteristic == 0);
+  }
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(robustness)

@@ -152,11 +152,16 @@ public:
   /// Builds the layout of the labelling `face_patch` (patch ids 0..P−1, one per face) on the
   /// complex `C` (which must outlive the layout). `extra_nodes` are vertices to treat as nodes
   /// besides the junctions (border corners, valence-2 nodes); those inside a patch are ignored.
+  ///
+  /// With `cluster_edges` > 0, a junction joined to a named node by a path of at most that many
+  /// patch-border edges (through no other named node) is merged into it: the path becomes part
+  /// of the node, and the side it was between two patches has zero length. This absorbs the
+  /// junctions a pinched Morse–Smale cell leaves next to its extremum.
   Quad_layout(const internal::Triangle_complex& C, std::vector<std::size_t> face_patch,
-              const std::vector<std::size_t>& extra_nodes = {})
+              const std::vector<std::size_t>& extra_nodes = {}, int cluster_edges = 0)
     : C_(&C), H_(C), face_patch_(std::move(face_patch))
   {
-    build(extra_nodes);
+    build(extra_nodes, cluster_edges);
   }
 
   /// Empty when the labelling is a quad layout; otherwise why not (the first problem found).
@@ -172,6 +177,8 @@ public:
   std::size_t face_patch(std::size_t t) const { return face_patch_[t]; }
   const std::vector<std::size_t>& face_patches() const { return face_patch_; }
   bool is_node(std::size_t v) const { return is_node_[v] != 0; }
+  /// The node a node vertex belongs to (itself unless merged into a named node's cluster).
+  std::size_t node_of(std::size_t v) const { return node_rep_[v]; }
   const std::vector<std::size_t>& nodes() const { return nodes_; }
   /// The side that half-edge h lies on (none inside a patch).
   std::size_t halfedge_side(std::size_t h) const { return halfedge_side_[h]; }
@@ -248,7 +255,7 @@ private:
     return g;
   }
 
-  void build(const std::vector<std::size_t>& extra_nodes)
+  void build(const std::vector<std::size_t>& extra_nodes, int cluster_edges)
   {
     const internal::Triangle_complex& C = *C_;
     const std::size_t F = C.number_of_faces(), V = C.number_of_vertices();
@@ -288,7 +295,42 @@ private:
       on_boundary[v] = border || sectors >= 2;
       if((border && sectors >= 2) || (!border && sectors >= 3) || (hinted[v] && on_boundary[v])) is_node_[v] = 1;
     }
-    for(std::size_t v = 0; v < V; ++v) if(is_node_[v]) nodes_.push_back(v);
+    node_rep_.assign(V, none);
+    for(std::size_t v = 0; v < V; ++v) if(is_node_[v]) node_rep_[v] = v;
+    if(cluster_edges > 0)
+    {
+      // breadth-first along patch-border edges from each named node, absorbing junctions
+      auto border_edge = [&](std::size_t e) {
+        const auto& f = C.edge_faces[e];
+        return f[1] == none || face_patch_[f[0]] != face_patch_[f[1]];
+      };
+      std::vector<std::size_t> parent(V, none);
+      std::vector<int> depth(V, -1);
+      for(std::size_t h : extra_nodes)
+      {
+        if(h >= V || !is_node_[h] || node_rep_[h] != h) continue;
+        std::vector<std::size_t> queue{h}, seen{h};
+        depth[h] = 0;
+        for(std::size_t head = 0; head < queue.size(); ++head)
+        {
+          const std::size_t v = queue[head];
+          if(v != h && is_node_[v] && node_rep_[v] == v && !hinted[v])
+            for(std::size_t w = v; w != h && node_rep_[w] != h; w = parent[w]) { node_rep_[w] = h; is_node_[w] = 1; }
+          if(depth[v] >= cluster_edges || (v != h && hinted[v])) continue;
+          for(std::size_t e : C.vertex_edges[v])
+          {
+            const std::size_t w = C.other_vertex(e, v);
+            if(depth[w] >= 0 || !border_edge(e) || (node_rep_[w] != none && node_rep_[w] != w && node_rep_[w] != h)) continue;
+            depth[w] = depth[v] + 1;
+            parent[w] = v;
+            queue.push_back(w);
+            seen.push_back(w);
+          }
+        }
+        for(std::size_t v : seen) { depth[v] = -1; parent[v] = none; }
+      }
+    }
+    for(std::size_t v = 0; v < V; ++v) if(is_node_[v] && node_rep_[v] == v) nodes_.push_back(v);
 
     // each patch: one boundary loop through distinct vertices, four corners, a disk
     halfedge_side_.assign(3 * F, none);
@@ -329,28 +371,47 @@ private:
         if(h == start) break;
       }
       if(loop.size() != boundary_halfedges) { fail("patch " + std::to_string(p) + " has several boundary loops"); return; }
-      // corners: targets of loop half-edges that are nodes; start after the lowest corner vertex
-      std::vector<std::size_t> corner_at;   // positions in loop
-      for(std::size_t i = 0; i < loop.size(); ++i)
-        if(is_node_[C.face_vertices[loop[i] / 3][loop[i] % 3]]) corner_at.push_back(i);
-      if(corner_at.size() != 4)
+      // corners: runs of loop vertices of one node (a single vertex unless merged); side k
+      // runs from the last vertex of corner k's run to the first of corner k+1's
+      auto target = [&](std::size_t i) { return C.face_vertices[loop[i] / 3][loop[i] % 3]; };
+      const std::size_t n = loop.size();
+      std::vector<std::size_t> run_first, run_last, run_node;
+      std::size_t i0 = n;
+      for(std::size_t i = 0; i < n && i0 == n; ++i)
+        if(is_node_[target(i)] && !(is_node_[target((i + n - 1) % n)] && node_rep_[target((i + n - 1) % n)] == node_rep_[target(i)]))
+          i0 = i;
+      if(i0 == n)
       {
-        fail("patch " + std::to_string(p) + " has " + std::to_string(corner_at.size()) + " corners");
+        bool any = false;
+        for(std::size_t i = 0; i < n; ++i) any = any || is_node_[target(i)];
+        fail("patch " + std::to_string(p) + (any ? " has one corner" : " has 0 corners"));
+        return;
+      }
+      for(std::size_t j = 0; j < n; ++j)
+      {
+        const std::size_t i = (i0 + j) % n, v = target(i);
+        if(!is_node_[v]) continue;
+        if(!run_node.empty() && run_node.back() == node_rep_[v] && run_last.back() == (i + n - 1) % n) { run_last.back() = i; continue; }
+        run_first.push_back(i);
+        run_last.push_back(i);
+        run_node.push_back(node_rep_[v]);
+      }
+      if(run_node.size() != 4)
+      {
+        fail("patch " + std::to_string(p) + " has " + std::to_string(run_node.size()) + " corners");
         return;
       }
       std::size_t first = 0;
-      auto corner_vertex = [&](std::size_t i) { return C.face_vertices[loop[corner_at[i]] / 3][loop[corner_at[i]] % 3]; };
-      for(std::size_t i = 1; i < 4; ++i) if(corner_vertex(i) < corner_vertex(first)) first = i;
+      for(std::size_t i = 1; i < 4; ++i) if(run_node[i] < run_node[first]) first = i;
       for(int k = 0; k < 4; ++k)
       {
-        // side k runs from corner k to corner k+1: the half-edges after corner k's up to corner k+1's
-        const std::size_t a = corner_at[(first + k) % 4], b = corner_at[(first + k + 1) % 4];
-        Q.corners[k] = corner_vertex((first + k) % 4);
+        const std::size_t a = run_last[(first + k) % 4], b = run_first[(first + k + 1) % 4];
+        Q.corners[k] = run_node[(first + k) % 4];
         ++node_valence_[Q.corners[k]];
         Side s;
         s.patch = p;
         s.index = k;
-        for(std::size_t i = (a + 1) % loop.size();; i = (i + 1) % loop.size())
+        for(std::size_t i = (a + 1) % n;; i = (i + 1) % n)
         {
           s.halfedges.push_back(loop[i]);
           if(i == b) break;
@@ -430,7 +491,7 @@ private:
   std::vector<std::size_t> face_patch_;
   std::vector<Patch> patches_;
   std::vector<Side> sides_;
-  std::vector<std::size_t> halfedge_side_, nodes_, node_valence_;
+  std::vector<std::size_t> halfedge_side_, nodes_, node_valence_, node_rep_;
   std::vector<unsigned char> is_node_, border_vertex_;
   std::vector<int> chain_count_;
   std::vector<double> chain_length_;

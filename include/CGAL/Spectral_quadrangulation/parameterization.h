@@ -112,6 +112,7 @@ struct Seamless_parameterization
   std::vector<std::array<double, 2>> uv;              // per vertex, in its home chart
   double energy = 0;                                  // Dirichlet energy with the weights used
   std::size_t flipped_faces = 0;                      // signed area ≤ 0 in the chart
+  std::size_t degenerate_faces = 0;                   // with two corners on one merged node (Quad_layout clusters)
   std::size_t unconstrained_feature_vertices = 0;     // too far from their side to constrain
   Parameterization_weights weights = Parameterization_weights::cotangent;
   std::size_t unknowns = 0;
@@ -291,7 +292,7 @@ Seamless_parameterization compute_seamless_parameterization(const Quad_layout& l
 
   // nodes: fixed per face corner at their patch corner
   auto node_uv = [&](std::size_t h) {
-    const std::size_t p = layout.face_patch(h / 3), v = C.face_vertices[h / 3][h % 3];
+    const std::size_t p = layout.face_patch(h / 3), v = layout.node_of(C.face_vertices[h / 3][h % 3]);
     const Quad_layout::Patch& P = layout.patch(p);
     for(int k = 0; k < 4; ++k)
       if(P.corners[k] == v) return layout.corner_uv(p, k);
@@ -400,9 +401,17 @@ Seamless_parameterization compute_seamless_parameterization(const Quad_layout& l
       const auto& q = S.corner_uv[3 * t + k];
       S.energy += w[e] * ((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]));
     }
-    S.flipped_faces = 0;
+    S.flipped_faces = S.degenerate_faces = 0;
     for(std::size_t t = 0; t < F; ++t)
-      if(!(S.signed_area(t) > 0)) ++S.flipped_faces;
+    {
+      // two corners on one merged node: flat by construction, not a fold
+      const auto& fv = C.face_vertices[t];
+      bool flat = false;
+      for(int a = 0; a < 3; ++a)
+        flat = flat || (layout.is_node(fv[a]) && layout.is_node(fv[(a + 1) % 3]) && layout.node_of(fv[a]) == layout.node_of(fv[(a + 1) % 3]));
+      if(flat) ++S.degenerate_faces;
+      else if(!(S.signed_area(t) > 0)) ++S.flipped_faces;
+    }
     if(S.flipped_faces == 0) break;
   }
   for(std::size_t v = 0; v < V; ++v)
