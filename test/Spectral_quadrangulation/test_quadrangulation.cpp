@@ -155,6 +155,23 @@ Mesh quads_of(const SQ::Quad_soup& soup)
   return out;
 }
 
+// Figure 2's cos πx cos πy sampled on the vertices of flat_torus(N, N, 2/N)
+Eigen::VectorXd figure_2_on_vertices(int N)
+{
+  Eigen::VectorXd f(N * N);
+  for(int v = 0; v < N * N; ++v) f[v] = std::cos(CGAL_PI * (v % N) * 2. / N) * std::cos(CGAL_PI * (v / N) * 2. / N);
+  return f;
+}
+
+// The flat torus's geometry: its metric, and its unwrapped points (for connectivity only)
+SQ::Layout_geometry flat_torus_geometry(Mesh& m, int N)
+{
+  auto len = flat_torus_lengths(m, N, N, 2. / N);
+  SQ::Layout_geometry G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
+  for(auto v : m.vertices()) G.point.push_back({m.point(v).x(), m.point(v).y(), 0.});
+  return G;
+}
+
 } // namespace
 
 BOOST_AUTO_TEST_SUITE(layout)
@@ -371,11 +388,8 @@ BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
   for(int N : {22, 30})
   {
     Mesh m = flat_torus(N, N, 2. / N);
-    auto len = flat_torus_lengths(m, N, N, 2. / N);
-    Eigen::VectorXd f(N * N);
-    for(int v = 0; v < N * N; ++v) f[v] = std::cos(CGAL_PI * (v % N) * 2. / N) * std::cos(CGAL_PI * (v / N) * 2. / N);
-    const MSC msc(m, f);
-    auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
+    const MSC msc(m, figure_2_on_vertices(N));
+    const SQ::Layout_geometry G = flat_torus_geometry(m, N);
     const SQ::Layout_labels labels = SQ::quasi_dual_labels_by_paths(msc, G.edge_length);
     SQ::Quad_layout L(msc.triangle_complex(), labels.face_patch, labels.nodes);
     BOOST_TEST_REQUIRE(L.is_valid(), L.error());
@@ -384,7 +398,6 @@ BOOST_AUTO_TEST_CASE(flat_torus_figure_2)
     BOOST_TEST(L.number_of_patches() == 4u);
     BOOST_TEST(L.nodes().size() == 4u);
     for(std::size_t v : L.nodes()) BOOST_TEST(L.node_valence(v) == 4u);
-    for(auto v : m.vertices()) G.point.push_back({m.point(v).x(), m.point(v).y(), 0.});   // connectivity only
     // d = 1 would glue the four quads along double edges (each pair of nodes is joined twice):
     // a quad complex but not a polygon mesh; the extraction refuses it
     for(int d = 1; d <= 6; ++d)
@@ -515,12 +528,8 @@ BOOST_AUTO_TEST_CASE(merged_node_clusters)
   // the node (zero-length side) gives the four unit squares and a perfect periodic grid
   const int N = 22;
   Mesh m = flat_torus(N, N, 2. / N);
-  auto len = flat_torus_lengths(m, N, N, 2. / N);
-  Eigen::VectorXd f(N * N);
-  for(int v = 0; v < N * N; ++v) f[v] = std::cos(CGAL_PI * (v % N) * 2. / N) * std::cos(CGAL_PI * (v / N) * 2. / N);
-  const MSC msc(m, f);
-  auto G = SQ::make_layout_geometry(m, SQP::edge_length_map(len));
-  for(auto v : m.vertices()) G.point.push_back({m.point(v).x(), m.point(v).y(), 0.});   // connectivity only
+  const MSC msc(m, figure_2_on_vertices(N));
+  const SQ::Layout_geometry G = flat_torus_geometry(m, N);
   const auto B = SQ::make_barycentric_subdivision(msc.triangle_complex(), G);
   const SQ::Layout_labels labels = SQ::quasi_dual_labels_by_harmonic_split(msc, *B);
   BOOST_TEST(!SQ::Quad_layout(B->complex, labels.face_patch, labels.nodes).is_valid());
