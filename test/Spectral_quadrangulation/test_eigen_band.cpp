@@ -11,6 +11,7 @@
 
 #include "test_meshes.h"
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
+#include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -295,6 +296,53 @@ BOOST_AUTO_TEST_CASE(spd_models_agree)
   const Eigen::SparseMatrix<double> indefinite = ops.K - 10. * ops.mass_matrix();
   BOOST_CHECK_THROW(failing.factor(indefinite), SQ::Quadrangulation_failure);
 #endif
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(selection)
+
+BOOST_AUTO_TEST_CASE(size_to_eigenvalue)
+{
+  // λ = 2π²P/A (FEM normalisation); a flat torus eigenfunction cos(ax)cos(by) on [0,2π)² has
+  // λ = a² + b² and 4ab saddles: λ(P = 4ab) = 2π²·4ab/(4π²) = 2ab, equal to a² + b² when a = b
+  const double A = 4 * CGAL_PI * CGAL_PI;
+  for(int a : {1, 3, 5}) BOOST_TEST(std::abs(SQ::eigenvalue_for_patches(A, 4. * a * a) - 2. * a * a) < 1e-12);
+  BOOST_TEST(SQ::patches_for_faces(900, 3) == 100.);
+  BOOST_TEST(std::abs(SQ::patches_for_edge_length(A, 0.1, 2) - A / 0.04) < 1e-9);
+  BOOST_CHECK_THROW(SQ::eigenvalue_for_patches(-1., 10.), SQ::Invalid_input);
+  BOOST_CHECK_THROW(SQ::eigenvalue_for_patches(A, 0.), SQ::Invalid_input);
+  BOOST_CHECK_THROW(SQ::patches_for_faces(100, 0), SQ::Invalid_input);
+  BOOST_CHECK_THROW(SQ::patches_for_edge_length(A, std::nan(""), 1), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_CASE(e_square_of_analytic_fields)
+{
+  // H08 eq. 7 on the flat torus [0,2π)²: cos x cos y (squares) → 2, cos 2x cos y → 4 + ¼ = 4.25,
+  // at the extrema (vertices: N divisible by 4), from the fitted Hessians
+  const int N = 64;
+  const double h = 2 * CGAL_PI / N;
+  const SQ::Discrete_operators ops = flat_torus_operators(N, N, h);
+  for(int a : {1, 2})
+  {
+    Eigen::VectorXd f(N * N);
+    std::vector<std::size_t> extrema;
+    for(int v = 0; v < N * N; ++v)
+    {
+      const int i = v % N, j = v / N;
+      f[v] = std::cos(a * i * h) * std::cos(j * h);
+      if(i % (N / (2 * a)) == 0 && j % (N / 2) == 0) extrema.push_back(std::size_t(v));
+    }
+    const SQ::Square_score S = SQ::square_score(ops, f, extrema);
+    BOOST_TEST(S.extrema == std::size_t(4 * a));
+    BOOST_TEST(S.indefinite == 0u);
+    const double expected = a == 1 ? 2. : 4.25;
+    BOOST_TEST(std::abs(S.mean - expected) < 0.01 * expected, "a = " << a << ": " << S.mean);
+    // a saddle is not an extremum: indefinite Hessian, skipped and counted
+    const SQ::Square_score T = SQ::square_score(ops, f, {std::size_t(N / (4 * a) + N * (N / 4))});
+    BOOST_TEST(T.indefinite == 1u);
+  }
+  BOOST_CHECK_THROW(SQ::square_score(ops, Eigen::VectorXd::Zero(3), {}), SQ::Invalid_input);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
