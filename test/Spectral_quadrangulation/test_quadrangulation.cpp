@@ -535,6 +535,14 @@ BOOST_AUTO_TEST_CASE(merged_node_clusters)
   BOOST_TEST(!SQ::Quad_layout(B->complex, labels.face_patch, labels.nodes).is_valid());
   SQ::Quad_layout L(B->complex, labels.face_patch, labels.nodes, 4);
   BOOST_TEST_REQUIRE(L.is_valid(), L.error());
+  // the junction lies on the merged separatrix: the same merge when paths must follow them
+  const std::vector<unsigned char> arcs = SQ::separatrix_vertices_on_subdivision(msc);
+  const SQ::Quad_layout along_arcs(B->complex, labels.face_patch, labels.nodes, 4, &arcs);
+  BOOST_TEST(along_arcs.is_valid(), along_arcs.error());
+  BOOST_TEST(along_arcs.nodes() == L.nodes());
+  // and none when no path may be taken
+  const std::vector<unsigned char> nowhere(arcs.size(), 0);
+  BOOST_TEST(!SQ::Quad_layout(B->complex, labels.face_patch, labels.nodes, 4, &nowhere).is_valid());
   BOOST_TEST(L.number_of_patches() == 4u);
   BOOST_TEST(L.nodes().size() == 4u);
   for(std::size_t v : L.nodes()) BOOST_TEST(L.node_valence(v) == 4u);

@@ -156,10 +156,13 @@ public:
   /// With `cluster_edges` > 0, a junction joined to a named node by a path of at most that many
   /// patch-border edges (through no other named node) is merged into it: the path becomes part
   /// of the node, and the side it was between two patches has zero length. This absorbs the
-  /// junctions a pinched Morse–Smale cell leaves next to its extremum.
+  /// junctions a pinched Morse–Smale cell leaves next to its extremum. With `cluster_path`
+  /// (one flag per vertex), such paths may only run through flagged vertices (and nodes): the
+  /// separatrices, along which the pinched cells' sides have merged.
   Quad_layout(const internal::Triangle_complex& C, std::vector<std::size_t> face_patch,
-              const std::vector<std::size_t>& extra_nodes = {}, int cluster_edges = 0)
-    : C_(&C), H_(C), face_patch_(std::move(face_patch))
+              const std::vector<std::size_t>& extra_nodes = {}, int cluster_edges = 0,
+              const std::vector<unsigned char>* cluster_path = nullptr)
+    : C_(&C), H_(C), face_patch_(std::move(face_patch)), cluster_path_(cluster_path)
   {
     build(extra_nodes, cluster_edges);
   }
@@ -321,6 +324,7 @@ private:
           {
             const std::size_t w = C.other_vertex(e, v);
             if(depth[w] >= 0 || !border_edge(e) || (node_rep_[w] != none && node_rep_[w] != w && node_rep_[w] != h)) continue;
+            if(cluster_path_ && !(*cluster_path_)[w] && !is_node_[w]) continue;
             depth[w] = depth[v] + 1;
             parent[w] = v;
             queue.push_back(w);
@@ -487,6 +491,7 @@ private:
   }
 
   const internal::Triangle_complex* C_ = nullptr;
+  const std::vector<unsigned char>* cluster_path_ = nullptr;
   Triangle_halfedges H_;
   std::vector<std::size_t> face_patch_;
   std::vector<Patch> patches_;

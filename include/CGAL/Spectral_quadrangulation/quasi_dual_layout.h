@@ -593,6 +593,31 @@ inline std::unique_ptr<Barycentric_subdivision> make_barycentric_subdivision(con
   return out;
 }
 
+/// Flags the vertices of the barycentric subdivision of `msc`'s complex that lie on its
+/// separatrices (vertices and edge midpoints of the descending ones; face centres and the
+/// midpoints between them of the ascending ones): the `cluster_path` of Quad_layout.
+template <class TriangleMesh>
+std::vector<unsigned char> separatrix_vertices_on_subdivision(const Morse_smale_complex<TriangleMesh>& msc)
+{
+  const internal::Triangle_complex& C = msc.triangle_complex();
+  const std::size_t V = C.number_of_vertices(), E = C.number_of_edges();
+  std::vector<unsigned char> on(V + E + C.number_of_faces(), 0);
+  for(const Separatrix& sep : msc.separatrices())
+  {
+    on[V + sep.saddle] = 1;
+    for(std::size_t i = 0; i < sep.cells.size(); ++i)
+    {
+      const std::size_t x = sep.cells[i];
+      on[sep.ascending ? V + E + x : x] = 1;
+      if(i + 1 == sep.cells.size()) break;
+      const std::size_t y = sep.cells[i + 1];
+      if(sep.ascending) { for(std::size_t e : C.face_edges[x]) if(C.other_face(e, x) == y) on[V + e] = 1; }
+      else { for(std::size_t e : C.vertex_edges[x]) if(C.other_vertex(e, x) == y) on[V + e] = 1; }
+    }
+  }
+  return on;
+}
+
 /// The quasi-dual labelling of `msc` on the barycentric subdivision `B` by harmonic splits:
 /// in each cell (exact on `B`) the function h, harmonic inside (graph Laplacian), 0 on the
 /// separatrices of one of its saddles and 1 on those of the other, has its ½ level set from
