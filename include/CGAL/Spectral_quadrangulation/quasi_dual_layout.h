@@ -260,7 +260,6 @@ inline Layout_labels route_diagonals(const Diagonal_problem& P)
     for(std::size_t v : arc_vertices) cost[v] = (std::min)(cost[v], 2.);
     for(std::size_t v : cell_vertices[c]) cost[v] = 1.;
     bool ok = false;
-    std::vector<std::size_t> tried;
     for(int attempt = 0; attempt < 4 && !ok; ++attempt)
     {
       const std::vector<std::size_t> path = route(M, m);
@@ -273,7 +272,7 @@ inline Layout_labels route_diagonals(const Diagonal_problem& P)
       ok = saddle_region(sad[0]) != saddle_region(sad[1]) || number_of_regions == before;
       if(ok) break;
       set_walls(path, 0);
-      for(std::size_t i = 1; i + 1 < path.size(); ++i) { allowed[path[i]] = 0; tried.push_back(path[i]); }
+      for(std::size_t i = 1; i + 1 < path.size(); ++i) allowed[path[i]] = 0;
     }
     for(std::size_t v : region_vertices) { allowed[v] = 0; cost[v] = 1.; }
     for(std::size_t v : arc_vertices) cost[v] = 1.;
@@ -593,6 +592,29 @@ inline std::unique_ptr<Barycentric_subdivision> make_barycentric_subdivision(con
   return out;
 }
 
+namespace internal {
+
+// The vertices of the barycentric subdivision a separatrix runs through: its saddle's edge
+// midpoint, then vertices and edge midpoints (descending) or face centres and the midpoints of
+// the edges between them (ascending).
+template <class Fn>
+void for_each_subdivision_vertex(const Triangle_complex& C, const Separatrix& sep, Fn fn)
+{
+  const std::size_t V = C.number_of_vertices(), E = C.number_of_edges();
+  fn(V + sep.saddle);
+  for(std::size_t i = 0; i < sep.cells.size(); ++i)
+  {
+    const std::size_t x = sep.cells[i];
+    fn(sep.ascending ? V + E + x : x);
+    if(i + 1 == sep.cells.size()) break;
+    const std::size_t y = sep.cells[i + 1];
+    if(sep.ascending) { for(std::size_t e : C.face_edges[x]) if(C.other_face(e, x) == y) fn(V + e); }
+    else { for(std::size_t e : C.vertex_edges[x]) if(C.other_vertex(e, x) == y) fn(V + e); }
+  }
+}
+
+} // namespace internal
+
 /// Flags the vertices of the barycentric subdivision of `msc`'s complex that lie on its
 /// separatrices (vertices and edge midpoints of the descending ones; face centres and the
 /// midpoints between them of the ascending ones): the `cluster_path` of Quad_layout.
@@ -604,16 +626,7 @@ std::vector<unsigned char> separatrix_vertices_on_subdivision(const Morse_smale_
   std::vector<unsigned char> on(V + E + C.number_of_faces(), 0);
   for(const Separatrix& sep : msc.separatrices())
   {
-    on[V + sep.saddle] = 1;
-    for(std::size_t i = 0; i < sep.cells.size(); ++i)
-    {
-      const std::size_t x = sep.cells[i];
-      on[sep.ascending ? V + E + x : x] = 1;
-      if(i + 1 == sep.cells.size()) break;
-      const std::size_t y = sep.cells[i + 1];
-      if(sep.ascending) { for(std::size_t e : C.face_edges[x]) if(C.other_face(e, x) == y) on[V + e] = 1; }
-      else { for(std::size_t e : C.vertex_edges[x]) if(C.other_vertex(e, x) == y) on[V + e] = 1; }
-    }
+    internal::for_each_subdivision_vertex(C, sep, [&](std::size_t v) { on[v] = 1; });
   }
   return on;
 }
@@ -644,16 +657,7 @@ Layout_labels quasi_dual_labels_by_harmonic_split(const Morse_smale_complex<Tria
   for(const Separatrix& sep : msc.separatrices())
   {
     auto& a = saddle_arcs[sep.saddle];
-    a.push_back(V + sep.saddle);
-    for(std::size_t i = 0; i < sep.cells.size(); ++i)
-    {
-      const std::size_t x = sep.cells[i];
-      a.push_back(sep.ascending ? V + E + x : x);
-      if(i + 1 == sep.cells.size()) break;
-      const std::size_t y = sep.cells[i + 1];
-      if(sep.ascending) { for(std::size_t e : C.face_edges[x]) if(C.other_face(e, x) == y) a.push_back(V + e); }
-      else { for(std::size_t e : C.vertex_edges[x]) if(C.other_vertex(e, x) == y) a.push_back(V + e); }
-    }
+    internal::for_each_subdivision_vertex(C, sep, [&](std::size_t v) { a.push_back(v); });
   }
   // vertex cells: interior vertices (all faces in one cell) are the unknowns
   std::vector<std::size_t> vertex_cell(RV, none);
