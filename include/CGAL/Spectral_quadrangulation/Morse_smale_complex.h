@@ -38,6 +38,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <set>
 #include <numeric>
 #include <ostream>
 #include <queue>
@@ -553,6 +554,62 @@ public:
     rebuild(clock);
     check_in_debug("simplification");
     return cancelled;
+  }
+
+  /// Removes extrema met by fewer than `min_valence` separatrices (an extremum with one or two
+  /// arcs is a corner of valence one or two in the quasi-dual layout: a quad folded onto itself
+  /// or a flat corner), whatever their persistence: each is cancelled with the saddle of its
+  /// arcs of lowest persistence whose cancellation is legal (interior only). Repeated until none
+  /// is left that can be cancelled; returns the number of cancellations.
+  std::size_t remove_low_valence_extrema(std::size_t min_valence = 3)
+  {
+    internal::Stopwatch clock;
+    std::size_t removed = 0;
+    for(std::size_t round = 0; round < 4 * saddles_.size() + 4; ++round)
+    {
+      std::map<std::pair<bool, std::size_t>, std::vector<std::size_t>> arcs_at;   // (ascending, extremum) → saddles
+      for(const Separatrix& sp : separatrices_)
+        if(sp.extremum != internal::no_cell) arcs_at[{sp.ascending, sp.extremum}].push_back(sp.saddle);
+      std::size_t round_removed = 0;
+      std::set<std::size_t> touched;
+      for(const auto& [key, arc_saddles] : arcs_at)
+      {
+        const auto [ascending, x] = key;
+        if(arc_saddles.size() >= min_valence || touched.count(x + (ascending ? complex_.number_of_vertices() : 0))) continue;
+        if(!ascending && is_border_vertex(x)) continue;
+        bool found = false;
+        double best = 0;
+        Separatrix best_path;
+        for(std::size_t e : arc_saddles)
+        {
+          if(!gradient_.is_critical_edge(e) || touched.count(complex_.number_of_vertices() + complex_.number_of_faces() + e)) continue;
+          if(complex_.edge_faces[e][1] == internal::no_cell) continue;
+          std::vector<Separatrix> paths;
+          if(ascending) for(std::size_t fc : complex_.edge_faces[e]) paths.push_back(ascending_path(e, fc));
+          else for(std::size_t v : complex_.edge_vertices[e]) paths.push_back(descending_path(e, v));
+          std::size_t joining = 0;
+          for(const Separatrix& sp : paths) joining += sp.extremum == x;
+          if(joining != 1) continue;   // both arcs of the saddle end at x: cancelling makes a loop
+          for(const Separatrix& sp : paths)
+          {
+            if(sp.extremum != x) continue;
+            const double p = ascending ? maximum_value(x) - saddle_value(e) : saddle_value(e) - vertex_value(x);
+            if(!found || p < best) { found = true; best = p; best_path = sp; }
+          }
+        }
+        if(!found) continue;
+        touched.insert(x + (ascending ? complex_.number_of_vertices() : 0));
+        touched.insert(complex_.number_of_vertices() + complex_.number_of_faces() + best_path.saddle);
+        reverse_path(best_path);
+        ++round_removed;
+      }
+      if(round_removed == 0) break;
+      removed += round_removed;
+      timings_.cancellation += clock.lap();
+      rebuild(clock);
+    }
+    check_in_debug("removal of low-valence extrema");
+    return removed;
   }
 
   /// Anti-cancellation (Huang et al. 2008 §4): every extremum met by more than `max_valence`

@@ -18,6 +18,7 @@
 #define CGAL_SPECTRAL_QUADRANGULATION_PARAMETERIZATION_H
 
 #include <CGAL/Spectral_quadrangulation/Quad_layout.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/Solver_traits.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
 #include <CGAL/Spectral_quadrangulation/internal/Vertex_umbrellas.h>
@@ -137,6 +138,137 @@ struct Vertex_dofs
   std::array<std::array<double, 2>, 2> B{{{{1., 0.}}, {{0., 1.}}}};   // columns
   std::size_t offset = 0;
 };
+
+} // namespace internal
+
+namespace internal {
+
+// The Dirichlet system of §5.2 over the free coordinates of the vertices (S.corner_transition
+// set, dofs describing each vertex's constraint), solved with the remedies of §5.3 in order;
+// fills corner_uv, energy, weights, flipped and degenerate faces, unknowns and the home uvs.
+template <class IsNode, class NodeUV, class IsFlat, class NamedParameters>
+void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& HE, const Layout_geometry& geometry,
+                           std::vector<Vertex_dofs>& dofs, const IsNode& is_node, const NodeUV& node_uv,
+                           const IsFlat& is_flat, Seamless_parameterization& S, const NamedParameters& np)
+{
+  const std::size_t V = C.number_of_vertices(), F = C.number_of_faces(), none = Triangle_halfedges::none;
+  std::size_t n = 0;
+  for(std::size_t v = 0; v < V; ++v) { dofs[v].offset = n; n += static_cast<std::size_t>(dofs[v].count); }
+  S.unknowns = n;
+
+  // û = c + G s for the corner at half-edge h (G: 2 × count)
+  auto corner_affine = [&](std::size_t h, std::array<double, 2>& c, std::array<std::array<double, 2>, 2>& G) {
+    const std::size_t v = C.face_vertices[h / 3][h % 3];
+    if(is_node(v)) { c = node_uv(h); return; }
+    const Chart_transition& phi = S.corner_transition[h];
+    c = phi(dofs[v].a);
+    for(int j = 0; j < dofs[v].count; ++j) G[j] = Chart_transition::rotate(phi.r, dofs[v].B[j]);
+  };
+
+  // edge weights: ½ (cot α + cot β)
+  std::vector<double> cot_weight(C.number_of_edges(), 0.);
+  for(std::size_t t = 0; t < F; ++t)
+    for(std::size_t k = 0; k < 3; ++k)
+      cot_weight[C.face_edges[t][k]] += 0.5 * geometry.cotangent[t][(k + 1) % 3];   // edge k is opposite v_{k+1}
+  double mean_abs = 0;
+  for(double w : cot_weight) mean_abs += std::abs(w);
+  mean_abs = cot_weight.empty() ? 1. : mean_abs / static_cast<double>(cot_weight.size());
+
+  auto solver = internal::make_spd_solver(np);
+  for(Parameterization_weights weights : {Parameterization_weights::cotangent, Parameterization_weights::clamped_cotangent,
+                                          Parameterization_weights::uniform})
+  {
+    std::vector<double> w(cot_weight);
+    for(double& x : w)
+      x = weights == Parameterization_weights::uniform ? 1.
+        : weights == Parameterization_weights::clamped_cotangent ? (std::max)(x, 1e-2 * mean_abs) : x;
+    std::vector<Eigen::Triplet<double>> triplets;
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+    {
+      const std::size_t t = C.edge_faces[e][0];
+      std::size_t k = 0;
+      while(C.face_edges[t][k] != e) ++k;
+      const std::size_t hi = 3 * t + (k + 2) % 3, hj = 3 * t + k;   // corners at v_{k−1} and v_k
+      const std::size_t vi = C.face_vertices[t][(k + 2) % 3], vj = C.face_vertices[t][k];
+      std::array<double, 2> ci, cj;
+      std::array<std::array<double, 2>, 2> Gi{}, Gj{};
+      corner_affine(hi, ci, Gi);
+      corner_affine(hj, cj, Gj);
+      const int ni = is_node(vi) ? 0 : dofs[vi].count, nj = is_node(vj) ? 0 : dofs[vj].count;
+      const double d[2] = {ci[0] - cj[0], ci[1] - cj[1]};
+      // r = Gi si − Gj sj + d; E += w |r|²
+      auto dot = [](const std::array<double, 2>& x, const std::array<double, 2>& y) { return x[0] * y[0] + x[1] * y[1]; };
+      for(int a = 0; a < ni; ++a)
+      {
+        const auto ia = static_cast<Eigen::Index>(dofs[vi].offset + a);
+        b[ia] -= w[e] * (Gi[a][0] * d[0] + Gi[a][1] * d[1]);
+        for(int c = 0; c < ni; ++c)
+          triplets.emplace_back(ia, static_cast<Eigen::Index>(dofs[vi].offset + c), w[e] * dot(Gi[a], Gi[c]));
+        for(int c = 0; c < nj; ++c)
+          triplets.emplace_back(ia, static_cast<Eigen::Index>(dofs[vj].offset + c), -w[e] * dot(Gi[a], Gj[c]));
+      }
+      for(int a = 0; a < nj; ++a)
+      {
+        const auto ja = static_cast<Eigen::Index>(dofs[vj].offset + a);
+        b[ja] += w[e] * (Gj[a][0] * d[0] + Gj[a][1] * d[1]);
+        for(int c = 0; c < nj; ++c)
+          triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vj].offset + c), w[e] * dot(Gj[a], Gj[c]));
+        for(int c = 0; c < ni; ++c)
+          triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vi].offset + c), -w[e] * dot(Gj[a], Gi[c]));
+      }
+    }
+    Eigen::VectorXd s;
+    if(n > 0)
+    {
+      Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+      A.setFromTriplets(triplets.begin(), triplets.end());
+      solver.factor(A, "parameterization system");
+      s = solver.solve(b);
+    }
+    // corner uvs, energy, signed areas
+    S.weights = weights;
+    S.energy = 0;
+    for(std::size_t h = 0; h < 3 * F; ++h)
+    {
+      std::array<double, 2> c;
+      std::array<std::array<double, 2>, 2> G{};
+      corner_affine(h, c, G);
+      const std::size_t v = C.face_vertices[h / 3][h % 3];
+      const int nv = is_node(v) ? 0 : dofs[v].count;
+      for(int a = 0; a < nv; ++a)
+      {
+        const double x = s[static_cast<Eigen::Index>(dofs[v].offset + a)];
+        c[0] += G[a][0] * x;
+        c[1] += G[a][1] * x;
+      }
+      S.corner_uv[h] = c;
+    }
+    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+    {
+      const std::size_t t = C.edge_faces[e][0];
+      std::size_t k = 0;
+      while(C.face_edges[t][k] != e) ++k;
+      const auto& p = S.corner_uv[3 * t + (k + 2) % 3];
+      const auto& q = S.corner_uv[3 * t + k];
+      S.energy += w[e] * ((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]));
+    }
+    S.flipped_faces = S.degenerate_faces = 0;
+    for(std::size_t t = 0; t < F; ++t)
+    {
+      if(is_flat(t)) ++S.degenerate_faces;
+      else if(!(S.signed_area(t) > 0)) ++S.flipped_faces;
+    }
+    if(S.flipped_faces == 0) break;
+  }
+  for(std::size_t v = 0; v < V; ++v)
+  {
+    if(HE.vertex_corner[v] == none) continue;
+    // the home uv: the corner of a face in the home chart, mapped back
+    const std::size_t h = HE.vertex_corner[v];
+    S.uv[v] = S.corner_transition[h].inverse()(S.corner_uv[h]);
+  }
+}
 
 } // namespace internal
 
@@ -300,126 +432,189 @@ Seamless_parameterization compute_seamless_parameterization(const Quad_layout& l
                                   std::to_string(p));
   };
 
-  std::size_t n = 0;
-  for(std::size_t v = 0; v < V; ++v) { dofs[v].offset = n; n += static_cast<std::size_t>(dofs[v].count); }
-  S.unknowns = n;
-
-  // û = c + G s for the corner at half-edge h (G: 2 × count)
-  auto corner_affine = [&](std::size_t h, std::array<double, 2>& c, std::array<std::array<double, 2>, 2>& G) {
-    const std::size_t v = C.face_vertices[h / 3][h % 3];
-    if(layout.is_node(v)) { c = node_uv(h); return; }
-    const Chart_transition& phi = S.corner_transition[h];
-    c = phi(dofs[v].a);
-    for(int j = 0; j < dofs[v].count; ++j) G[j] = Chart_transition::rotate(phi.r, dofs[v].B[j]);
-  };
-
-  // edge weights: ½ (cot α + cot β)
-  std::vector<double> cot_weight(C.number_of_edges(), 0.);
-  for(std::size_t t = 0; t < F; ++t)
-    for(std::size_t k = 0; k < 3; ++k)
-      cot_weight[C.face_edges[t][k]] += 0.5 * geometry.cotangent[t][(k + 1) % 3];   // edge k is opposite v_{k+1}
-  double mean_abs = 0;
-  for(double w : cot_weight) mean_abs += std::abs(w);
-  mean_abs = cot_weight.empty() ? 1. : mean_abs / static_cast<double>(cot_weight.size());
-
-  auto solver = internal::make_spd_solver(np);
-  for(Parameterization_weights weights : {Parameterization_weights::cotangent, Parameterization_weights::clamped_cotangent,
-                                          Parameterization_weights::uniform})
-  {
-    std::vector<double> w(cot_weight);
-    for(double& x : w)
-      x = weights == Parameterization_weights::uniform ? 1.
-        : weights == Parameterization_weights::clamped_cotangent ? (std::max)(x, 1e-2 * mean_abs) : x;
-    std::vector<Eigen::Triplet<double>> triplets;
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
-    {
-      const std::size_t t = C.edge_faces[e][0];
-      std::size_t k = 0;
-      while(C.face_edges[t][k] != e) ++k;
-      const std::size_t hi = 3 * t + (k + 2) % 3, hj = 3 * t + k;   // corners at v_{k−1} and v_k
-      const std::size_t vi = C.face_vertices[t][(k + 2) % 3], vj = C.face_vertices[t][k];
-      std::array<double, 2> ci, cj;
-      std::array<std::array<double, 2>, 2> Gi{}, Gj{};
-      corner_affine(hi, ci, Gi);
-      corner_affine(hj, cj, Gj);
-      const int ni = layout.is_node(vi) ? 0 : dofs[vi].count, nj = layout.is_node(vj) ? 0 : dofs[vj].count;
-      const double d[2] = {ci[0] - cj[0], ci[1] - cj[1]};
-      // r = Gi si − Gj sj + d; E += w |r|²
-      auto dot = [](const std::array<double, 2>& x, const std::array<double, 2>& y) { return x[0] * y[0] + x[1] * y[1]; };
-      for(int a = 0; a < ni; ++a)
-      {
-        const auto ia = static_cast<Eigen::Index>(dofs[vi].offset + a);
-        b[ia] -= w[e] * (Gi[a][0] * d[0] + Gi[a][1] * d[1]);
-        for(int c = 0; c < ni; ++c)
-          triplets.emplace_back(ia, static_cast<Eigen::Index>(dofs[vi].offset + c), w[e] * dot(Gi[a], Gi[c]));
-        for(int c = 0; c < nj; ++c)
-          triplets.emplace_back(ia, static_cast<Eigen::Index>(dofs[vj].offset + c), -w[e] * dot(Gi[a], Gj[c]));
-      }
-      for(int a = 0; a < nj; ++a)
-      {
-        const auto ja = static_cast<Eigen::Index>(dofs[vj].offset + a);
-        b[ja] += w[e] * (Gj[a][0] * d[0] + Gj[a][1] * d[1]);
-        for(int c = 0; c < nj; ++c)
-          triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vj].offset + c), w[e] * dot(Gj[a], Gj[c]));
-        for(int c = 0; c < ni; ++c)
-          triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vi].offset + c), -w[e] * dot(Gj[a], Gi[c]));
-      }
-    }
-    Eigen::VectorXd s;
-    if(n > 0)
-    {
-      Eigen::SparseMatrix<double> A(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-      A.setFromTriplets(triplets.begin(), triplets.end());
-      solver.factor(A, "parameterization system");
-      s = solver.solve(b);
-    }
-    // corner uvs, energy, signed areas
-    S.weights = weights;
-    S.energy = 0;
-    for(std::size_t h = 0; h < 3 * F; ++h)
-    {
-      std::array<double, 2> c;
-      std::array<std::array<double, 2>, 2> G{};
-      corner_affine(h, c, G);
-      const std::size_t v = C.face_vertices[h / 3][h % 3];
-      const int nv = layout.is_node(v) ? 0 : dofs[v].count;
-      for(int a = 0; a < nv; ++a)
-      {
-        const double x = s[static_cast<Eigen::Index>(dofs[v].offset + a)];
-        c[0] += G[a][0] * x;
-        c[1] += G[a][1] * x;
-      }
-      S.corner_uv[h] = c;
-    }
-    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
-    {
-      const std::size_t t = C.edge_faces[e][0];
-      std::size_t k = 0;
-      while(C.face_edges[t][k] != e) ++k;
-      const auto& p = S.corner_uv[3 * t + (k + 2) % 3];
-      const auto& q = S.corner_uv[3 * t + k];
-      S.energy += w[e] * ((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]));
-    }
-    S.flipped_faces = S.degenerate_faces = 0;
-    for(std::size_t t = 0; t < F; ++t)
-    {
+  internal::solve_seamless_system(C, HE, geometry, dofs, [&](std::size_t v) { return layout.is_node(v); }, node_uv,
+    [&](std::size_t t) {
       // two corners on one merged node: flat by construction, not a fold
       const auto& fv = C.face_vertices[t];
       bool flat = false;
       for(int a = 0; a < 3; ++a)
         flat = flat || (layout.is_node(fv[a]) && layout.is_node(fv[(a + 1) % 3]) && layout.node_of(fv[a]) == layout.node_of(fv[(a + 1) % 3]));
-      if(flat) ++S.degenerate_faces;
-      else if(!(S.signed_area(t) > 0)) ++S.flipped_faces;
-    }
-    if(S.flipped_faces == 0) break;
+      return flat;
+    }, S, np);
+  S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return S;
+}
+
+
+namespace internal {
+
+// The neighbours of every node of a quasi-dual atlas, fixed on the node's cone map: a node met
+// by n quad corners spans n·90° in the charts, so neighbour y_i goes at the angle its geometric
+// angle around the node takes once scaled by n·90° / (angle sum), and at its distance times the
+// chart units per length (d over the mean quad side). The angles start from a flag of the
+// node's first face, placed at the middle of its quadrant's half-corner. Why: when the
+// separatrices reaching an extremum merge before it, the faces around it lie in one cell only
+// and the transitions (rotations, known mod 360°) cannot say how many times the harmonic map
+// must wind around the node; fixing its ring makes the winding the layout's.
+inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry, const Seamless_parameterization& S,
+                           const std::vector<unsigned char>& which, std::vector<Vertex_dofs>& dofs)
+{
+  const Triangle_complex& C = atlas.complex();
+  const Triangle_halfedges& HE = atlas.halfedges();
+  const std::size_t none = Quasi_dual_atlas::none;
+  double area = 0;
+  for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+  {
+    // twice the area from the two edges at corner 0 and the cotangent there
+    const double a = geometry.edge_length[C.face_edges[t][0]], b = geometry.edge_length[C.face_edges[t][1]];
+    const double c0 = geometry.cotangent[t][0];
+    area += 0.5 * a * b / std::sqrt(1. + c0 * c0);
   }
+  const double quad_side = std::sqrt(area / static_cast<double>((std::max)(std::size_t(1), atlas.number_of_quads())));
+  const double units = quad_side > 0 ? atlas.subdivision() / quad_side : 1.;
+  std::vector<int> valence(atlas.number_of_nodes(), 0);
+  for(std::size_t k = 0; k < atlas.number_of_quads(); ++k)
+    for(std::size_t c : atlas.quad(k).corners) ++valence[c];
+  std::vector<unsigned char> pinned(C.number_of_vertices(), 0);
+  std::vector<std::size_t> fan;
+  for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
+  {
+    if(!which[n]) continue;
+    const std::size_t m = atlas.node(n).vertex;
+    fan.clear();
+    HE.for_each_incoming(m, [&](std::size_t h) { fan.push_back(h); });   // clockwise
+    std::vector<double> gamma(fan.size());
+    double total = 0;
+    for(std::size_t i = 0; i < fan.size(); ++i)
+    {
+      gamma[i] = std::atan2(1., geometry.cotangent[fan[i] / 3][fan[i] % 3]);
+      total += gamma[i];
+    }
+    if(!(total > 0)) continue;
+    const double scale = valence[n] * 0.5 * CGAL_PI / total;
+    // The offset: every flag at the node says where its quadrant's half-corner lies in its
+    // chart (brought into the first face's chart); their circular mean against the scaled
+    // geometric angles of the flags' middles.
+    double sx = 0, sy = 0, alpha_f = 0;
+    Chart_transition Tf;          // chart of fan[0]'s face → chart of fan[i]'s face
+    for(std::size_t i = 0; i < fan.size(); ++i)
+    {
+      const std::size_t t = fan[i] / 3, k = fan[i] % 3;
+      // the two flags of face t at the node: at e_k (next to the source, CCW half) and e_{k+1}
+      for(int half = 0; half < 2; ++half)
+      {
+        const std::size_t fl = half == 0 ? 6 * t + 2 * k : 6 * t + 2 * ((k + 1) % 3) + 1;
+        const std::size_t slot = atlas.flag_quadrant(fl);
+        const int j = static_cast<int>(slot % 4);
+        const int q = ((j % 2 == 1) != atlas.node(n).maximum) ? j : (j + 1) % 4;
+        const int r = atlas.flag_chart_rotation(fl) - Tf.r;          // into the first face's chart
+        const double target = (q + r) * 0.5 * CGAL_PI + (j == q ? 0.125 : 0.375) * CGAL_PI;
+        const double geometric = -scale * (alpha_f + (half == 0 ? 0.25 : 0.75) * gamma[i]);
+        sx += std::cos(target - geometric);
+        sy += std::sin(target - geometric);
+      }
+      alpha_f += gamma[i];
+      Tf = atlas.transition_into(HE.opposite[Triangle_halfedges::next(fan[i])]) * Tf;
+    }
+    const double phi0 = std::atan2(sy, sx);
+    const std::array<double, 2> p_m = atlas.node_uv(fan[0]);
+    Chart_transition T;          // chart of fan[0]'s face → chart of fan[i]'s face
+    double alpha = 0;
+    for(std::size_t i = 0; i < fan.size(); ++i)
+    {
+      const std::size_t h = fan[i], y_corner = Triangle_halfedges::prev(h);
+      const std::size_t y = C.face_vertices[h / 3][y_corner % 3];
+      const double phi = phi0 - scale * alpha;
+      const double rho = units * geometry.edge_length[C.face_edges[h / 3][h % 3]];
+      if(!atlas.is_node(y) && !pinned[y])
+      {
+        const std::array<double, 2> x0{p_m[0] + rho * std::cos(phi), p_m[1] + rho * std::sin(phi)};
+        dofs[y].count = 0;
+        dofs[y].a = S.corner_transition[y_corner].inverse()(T(x0));
+        pinned[y] = 1;
+      }
+      alpha += gamma[i];
+      T = atlas.transition_into(HE.opposite[Triangle_halfedges::next(h)]) * T;
+    }
+  }
+}
+
+} // namespace internal
+
+/// The seamless parameterization over a quasi-dual atlas (closed mesh): every vertex free but
+/// the nodes, fixed at their corners; `home_patch` holds quads of the atlas.
+/// With `pin_node_rings`, the neighbours of every node are fixed on the node's cone map (see
+/// internal::pin_node_rings): without it, where separatrices merge before their extremum the
+/// harmonic map may wrap the node's ring once too few times and fold the faces around it.
+/// \throws Invalid_input if the atlas is not valid.
+/// \throws Quadrangulation_failure if the transitions do not close up around a vertex that is
+///   not a node (an inconsistent atlas).
+template <class NamedParameters = parameters::Default_named_parameters>
+Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry,
+                                                            bool pin_node_rings = true,
+                                                            const NamedParameters& np = parameters::default_values())
+{
+  const auto clock_start = std::chrono::steady_clock::now();
+  if(!atlas.is_valid()) internal::throw_invalid_input(atlas.error());
+  const internal::Triangle_complex& C = atlas.complex();
+  const Triangle_halfedges& HE = atlas.halfedges();
+  const std::size_t V = C.number_of_vertices(), F = C.number_of_faces(), none = Quasi_dual_atlas::none;
+  Seamless_parameterization S;
+  S.corner_uv.assign(3 * F, {0., 0.});
+  S.corner_transition.assign(3 * F, Chart_transition());
+  S.home_patch.assign(V, none);
+  S.uv.assign(V, {0., 0.});
+  std::vector<internal::Vertex_dofs> dofs(V);
+  std::vector<std::size_t> fan;
   for(std::size_t v = 0; v < V; ++v)
   {
-    if(HE.vertex_corner[v] == none) continue;
-    // the home uv: the corner of a face in the home chart, mapped back
-    const std::size_t h = HE.vertex_corner[v];
-    S.uv[v] = S.corner_transition[h].inverse()(S.corner_uv[h]);
+    if(HE.vertex_corner[v] == none) { dofs[v].count = 0; continue; }
+    fan.clear();
+    HE.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
+    Chart_transition T;
+    for(std::size_t i = 0; i < fan.size(); ++i)
+    {
+      S.corner_transition[fan[i]] = T;
+      T = atlas.transition_into(HE.opposite[Triangle_halfedges::next(fan[i])]) * T;
+    }
+    if(!atlas.is_node(v) && !T.is_identity())
+      throw Quadrangulation_failure("parameterization: the atlas's transitions do not close up around vertex " + std::to_string(v));
+    S.home_patch[v] = atlas.face_quad(fan[0] / 3);
+    if(atlas.is_node(v)) dofs[v].count = 0;
+  }
+  auto solve = [&]() {
+    internal::solve_seamless_system(C, HE, geometry, dofs, [&](std::size_t v) { return atlas.is_node(v); },
+                                    [&](std::size_t h) { return atlas.node_uv(h); }, [](std::size_t) { return false; }, S, np);
+  };
+  solve();
+  if(pin_node_rings && S.flipped_faces > 0)
+  {
+    // nodes the map winds around the wrong number of times, or with a fold at them
+    std::vector<int> valence(atlas.number_of_nodes(), 0);
+    for(std::size_t k = 0; k < atlas.number_of_quads(); ++k)
+      for(std::size_t c : atlas.quad(k).corners) ++valence[c];
+    std::vector<unsigned char> bad(atlas.number_of_nodes(), 0);
+    std::size_t bad_count = 0;
+    for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
+    {
+      double winding = 0;
+      bool folded = false;
+      HE.for_each_incoming(atlas.node(n).vertex, [&](std::size_t h) {
+        const auto& p = S.corner_uv[h];
+        const auto& a = S.corner_uv[Triangle_halfedges::next(h)];
+        const auto& b = S.corner_uv[Triangle_halfedges::prev(h)];
+        winding += std::atan2((a[0] - p[0]) * (b[1] - p[1]) - (a[1] - p[1]) * (b[0] - p[0]),
+                              (a[0] - p[0]) * (b[0] - p[0]) + (a[1] - p[1]) * (b[1] - p[1]));
+        folded = folded || !(S.signed_area(h / 3) > 0);
+      });
+      bad[n] = folded || std::abs(winding - valence[n] * 0.5 * CGAL_PI) > 0.25 * CGAL_PI;
+      bad_count += bad[n];
+    }
+    if(bad_count > 0)
+    {
+      internal::pin_node_rings(atlas, geometry, S, bad, dofs);
+      solve();
+    }
   }
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;

@@ -13,6 +13,7 @@
 #include <CGAL/Spectral_quadrangulation/Quad_layout.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -217,6 +218,158 @@ inline Quad_soup extract_quad_soup(const Quad_layout& layout, const Seamless_par
   }
   Q.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return Q;
+}
+
+/// Extracts the quads of a quasi-dual atlas from its parameterization: the integer grid of every
+/// quad's chart [0, d]², each grid point located in the triangle that covers it. A triangle's
+/// chart may reach past its quad's square (empty cells have none of their own): its points are
+/// named by walking from the quad's centre across the sides they lie beyond. Nodes, side points
+/// and interior points get one output point each, so the quad mesh is the atlas's layout
+/// subdivided d × d, conforming and closed by construction; `side_points` stays empty.
+inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless_parameterization& uv,
+                                   const Layout_geometry& geometry)
+{
+  const auto clock_start = std::chrono::steady_clock::now();
+  if(!atlas.is_valid()) internal::throw_invalid_input(atlas.error());
+  if(geometry.point.empty()) internal::throw_invalid_input("quad extraction needs the vertex positions");
+  const std::size_t none = Quasi_dual_atlas::none, Q = atlas.number_of_quads();
+  const int d = atlas.subdivision();
+  const std::size_t n1 = static_cast<std::size_t>(d) + 1, per = n1 * n1;
+  auto key = [&](std::size_t k, long i, long j) { return k * per + static_cast<std::size_t>(j) * n1 + static_cast<std::size_t>(i); };
+  Quad_soup S;
+  std::vector<std::size_t> id(Q * per, none);
+  std::size_t next = 0;
+  S.node_point.resize(atlas.number_of_nodes());
+  for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n) S.node_point[n] = next++;
+  for(std::size_t k = 0; k < Q; ++k)
+    for(int j = 0; j < 4; ++j)
+    {
+      const auto c = atlas.corner_uv(j);
+      id[key(k, std::lround(c[0]), std::lround(c[1]))] = S.node_point[atlas.quad(k).corners[j]];
+    }
+  for(std::size_t k = 0; k < Q; ++k)
+    for(int j = 0; j < 4; ++j)
+    {
+      const auto c = atlas.corner_uv(j);
+      const auto dir = Chart_transition::rotate(j, {1., 0.});
+      const Quasi_dual_atlas::Quad& q = atlas.quad(k);
+      const Chart_transition to_neighbor = q.from_neighbor[j].inverse();
+      for(int s = 1; s < d; ++s)
+      {
+        const std::array<double, 2> x{c[0] + s * dir[0], c[1] + s * dir[1]};
+        std::size_t& mine = id[key(k, std::lround(x[0]), std::lround(x[1]))];
+        if(mine != none) continue;
+        const auto y = to_neighbor(x);
+        std::size_t& theirs = id[key(q.neighbor[j], std::lround(y[0]), std::lround(y[1]))];
+        if(theirs == none) theirs = next++;
+        mine = theirs;
+      }
+    }
+  for(std::size_t k = 0; k < Q; ++k)
+    for(int j = 1; j < d; ++j)
+      for(int i = 1; i < d; ++i) id[key(k, i, j)] = next++;
+
+  // walk the segment s → p (s in quad k's square) across the sides p lies beyond
+  auto walk = [&](std::size_t& k, std::array<double, 2> s, std::array<double, 2>& p, Chart_transition& T) {
+    const double eps = 1e-9 * d, D = d;
+    for(std::size_t step = 0; step < 4 * Q + 16; ++step)
+    {
+      if(p[0] >= -eps && p[0] <= D + eps && p[1] >= -eps && p[1] <= D + eps) return true;
+      double best = 2.;
+      int side = -1;
+      auto consider = [&](int j, double num, double den) {
+        if(den == 0) return;
+        const double t = num / den;
+        if(t < best) { best = t; side = j; }
+      };
+      if(p[1] < 0) consider(0, 0 - s[1], p[1] - s[1]);
+      if(p[0] > D) consider(1, D - s[0], p[0] - s[0]);
+      if(p[1] > D) consider(2, D - s[1], p[1] - s[1]);
+      if(p[0] < 0) consider(3, 0 - s[0], p[0] - s[0]);
+      if(side < 0) return false;
+      best = (std::max)(0., best);
+      const std::array<double, 2> x{s[0] + best * (p[0] - s[0]), s[1] + best * (p[1] - s[1])};
+      const Quasi_dual_atlas::Quad& q = atlas.quad(k);
+      const Chart_transition M = q.from_neighbor[side].inverse();
+      s = M(x);
+      p = M(p);
+      T = M * T;
+      k = q.neighbor[side];
+    }
+    return false;
+  };
+
+  const internal::Triangle_complex& C = atlas.complex();
+  std::vector<double> score(next, -std::numeric_limits<double>::infinity());
+  S.points.assign(next, {0., 0., 0.});
+  for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+  {
+    std::array<std::array<double, 2>, 3> a{uv.corner_uv[3 * t], uv.corner_uv[3 * t + 1], uv.corner_uv[3 * t + 2]};
+    std::size_t k = atlas.face_quad(t);
+    std::array<double, 2> centroid{(a[0][0] + a[1][0] + a[2][0]) / 3, (a[0][1] + a[1][1] + a[2][1]) / 3};
+    Chart_transition T;
+    if(!walk(k, {0.5 * d, 0.5 * d}, centroid, T)) continue;
+    for(auto& x : a) x = T(x);
+    const double lo_u = (std::min)({a[0][0], a[1][0], a[2][0]}), hi_u = (std::max)({a[0][0], a[1][0], a[2][0]});
+    const double lo_v = (std::min)({a[0][1], a[1][1], a[2][1]}), hi_v = (std::max)({a[0][1], a[1][1], a[2][1]});
+    if(!(hi_u - lo_u < 4. * d + 4) || !(hi_v - lo_v < 4. * d + 4)) continue;   // a wild triangle: leave it
+    for(long j = static_cast<long>(std::ceil(lo_v - 1e-9)); j <= static_cast<long>(std::floor(hi_v + 1e-9)); ++j)
+      for(long i = static_cast<long>(std::ceil(lo_u - 1e-9)); i <= static_cast<long>(std::floor(hi_u + 1e-9)); ++i)
+      {
+        const std::array<double, 2> x{double(i), double(j)};
+        const auto l = internal::barycentric(a[0], a[1], a[2], x);
+        const double m = (std::min)({l[0], l[1], l[2]});
+        if(m < -1e-9) continue;
+        std::size_t kp = k;
+        std::array<double, 2> p = x;
+        Chart_transition Tp;
+        if(!walk(kp, centroid, p, Tp)) continue;
+        const long pi = std::lround(p[0]), pj = std::lround(p[1]);
+        if(pi < 0 || pj < 0 || pi > d || pj > d) continue;
+        const std::size_t g = id[key(kp, pi, pj)];
+        if(m <= score[g]) continue;
+        score[g] = m;
+        const auto& fv = C.face_vertices[t];
+        for(int c = 0; c < 3; ++c)
+          S.points[g][c] = l[0] * geometry.point[fv[0]][c] + l[1] * geometry.point[fv[1]][c] + l[2] * geometry.point[fv[2]][c];
+      }
+  }
+  for(std::size_t k = 0; k < Q; ++k)
+    for(int j = 0; j < d; ++j)
+      for(int i = 0; i < d; ++i)
+      {
+        S.quads.push_back({id[key(k, i, j)], id[key(k, i + 1, j)], id[key(k, i + 1, j + 1)], id[key(k, i, j + 1)]});
+        S.quad_patch.push_back(k);
+      }
+  // points no triangle covered: the mean of their covered neighbours, never silent
+  std::vector<unsigned char> located(next, 0);
+  for(std::size_t g = 0; g < next; ++g) located[g] = std::isfinite(score[g]);
+  for(std::size_t g = 0; g < next; ++g) S.unlocated_samples += !located[g];
+  for(int round = 0; round < 64; ++round)
+  {
+    std::vector<std::array<double, 3>> sum(next, {0., 0., 0.});
+    std::vector<int> count(next, 0);
+    for(const auto& q : S.quads)
+      for(int a = 0; a < 4; ++a)
+        for(int b : {1, 3})
+        {
+          const std::size_t x = q[a], y = q[(a + b) % 4];
+          if(located[x] || !located[y]) continue;
+          for(int c = 0; c < 3; ++c) sum[x][c] += S.points[y][c];
+          ++count[x];
+        }
+    bool changed = false;
+    for(std::size_t g = 0; g < next; ++g)
+      if(!located[g] && count[g] > 0)
+      {
+        for(int c = 0; c < 3; ++c) S.points[g][c] = sum[g][c] / count[g];
+        located[g] = 1;
+        changed = true;
+      }
+    if(!changed) break;
+  }
+  S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return S;
 }
 
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).

@@ -1,0 +1,511 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Stage 5a (combinatorial route): the quasi-dual layout of a Morse–Smale complex as an atlas of
+// charts, read off the complex's combinatorics instead of off face labels. One quad per saddle,
+// corners (max, min, max, min) CCW, chart [0, d]²; one glued side pair per cell (its max–min
+// diagonal); nodes are the extrema. Every face of the mesh gets a chart and every half-edge the
+// transition between the charts of its two faces, so the seamless parameterization (stage 5b)
+// and the integer-grid extraction (stage 6) never need the layout's edges to be mesh paths.
+//
+// Why: on real meshes discrete-gradient separatrices merge before their extremum, so cells
+// between merged arcs are pinched or empty and no face labelling is a disk with four corners.
+// Here empty cells exist only combinatorially (ALGORITHMS.md §4.6, §5.2 step 4): the transition
+// across a mesh edge carrying a stack of merged arcs is composed through the cells between them,
+// in stack order. The stacks are ordered by where the arcs diverge upstream (arcs never cross, so
+// the order at a merge is the counter-clockwise order of the incoming edges from the outgoing
+// one). Everything is exact on the barycentric subdivision's flags (the complex's cells are exact
+// there); a face's chart is the chart of one of its flags, the others reached inside the face.
+//
+// Minima are mesh vertices; a maximum is a face, so its node is moved to one of that face's
+// vertices (the highest one that is not a node already): inside the maximum face the flags are
+// chained from the segment (centre, node vertex), so the cone sits at that vertex.
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_QUASI_DUAL_ATLAS_H
+#define CGAL_SPECTRAL_QUADRANGULATION_QUASI_DUAL_ATLAS_H
+
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/Quad_layout.h>
+#include <CGAL/Spectral_quadrangulation/exceptions.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+
+/// The quasi-dual layout of a Morse–Smale complex as charts over the mesh. See the file comment.
+class Quasi_dual_atlas
+{
+public:
+  static constexpr std::size_t none = internal::no_cell;
+
+  struct Quad
+  {
+    std::size_t saddle = none;                    // the saddle edge of the complex
+    std::array<std::size_t, 4> corners{};         // node ids, CCW: max, min, max, min
+    std::array<std::size_t, 4> neighbor{};        // quad across side j (corner j → j + 1)
+    std::array<int, 4> neighbor_side{};           // that quad's side
+    std::array<Chart_transition, 4> from_neighbor{};   // neighbour's chart → this chart
+  };
+  struct Node
+  {
+    std::size_t vertex = none;   // the mesh vertex carrying the node
+    bool maximum = false;
+    std::size_t extremum = none; // the critical cell: minimum vertex or maximum face
+  };
+
+  /// Builds the atlas of `msc` (closed mesh) with charts [0, d]².
+  /// `error()` is non-empty when the complex has no valid quasi-dual layout.
+  template <class TriangleMesh>
+  Quasi_dual_atlas(const Morse_smale_complex<TriangleMesh>& msc, int d = 1)
+    : C_(msc.triangle_complex()), HE_(C_), d_(d)
+  {
+    if(d < 1) internal::throw_invalid_input("the subdivision must be at least 1");
+    build(msc);
+  }
+
+  bool is_valid() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+  int subdivision() const { return d_; }
+  const internal::Triangle_complex& complex() const { return C_; }
+  const Triangle_halfedges& halfedges() const { return HE_; }
+
+  std::size_t number_of_quads() const { return quads_.size(); }
+  const Quad& quad(std::size_t k) const { return quads_[k]; }
+  std::size_t number_of_nodes() const { return nodes_.size(); }
+  const Node& node(std::size_t n) const { return nodes_[n]; }
+  /// The node carried by vertex v, or `none`.
+  std::size_t node_of(std::size_t v) const { return node_of_vertex_[v]; }
+  bool is_node(std::size_t v) const { return node_of_vertex_[v] != none; }
+
+  /// Corner j of every chart: (0,0), (d,0), (d,d), (0,d).
+  std::array<double, 2> corner_uv(int j) const
+  {
+    static const int x[4] = {0, 1, 1, 0}, y[4] = {0, 0, 1, 1};
+    const int i = ((j % 4) + 4) % 4;
+    return {double(x[i] * d_), double(y[i] * d_)};
+  }
+  /// The chart (quad) of face t.
+  std::size_t face_quad(std::size_t t) const { return face_quad_[t]; }
+  /// For half-edge h (3t + k): the transition from the chart of the face across it into the
+  /// chart of face t.
+  const Chart_transition& transition_into(std::size_t h) const { return into_[h]; }
+  /// The fixed position, in the chart of face h / 3, of the node at corner h (vertex v_k of
+  /// face t for h = 3t + k); only meaningful when that vertex is a node.
+  const std::array<double, 2>& node_uv(std::size_t h) const { return node_uv_[h]; }
+
+  /// The quadrant (4 × quad + side) holding flag fl of the barycentric subdivision, and the
+  /// numbers of separatrices running along edge e (descending, ascending).
+  std::size_t flag_quadrant(std::size_t fl) const { return flag_slot_[fl]; }
+  /// The rotation (in quarter turns) from the chart of flag fl's quadrant into its face's chart.
+  int flag_chart_rotation(std::size_t fl) const { return face_flag_transition_[fl].r; }
+  std::array<std::size_t, 2> separatrices_along(std::size_t e) const { return {primal_stack_[e].size(), dual_stack_[e].size()}; }
+
+private:
+  // flag 6t + 2k + j: face t, edge e_k = (v_{k-1}, v_k), vertex v_k (j = 0) or v_{k-1} (j = 1)
+  std::size_t flag_of(std::size_t t, std::size_t e, std::size_t v) const
+  {
+    for(std::size_t k = 0; k < 3; ++k)
+      if(C_.face_edges[t][k] == e) return 6 * t + 2 * k + (C_.face_vertices[t][k] == v ? 0 : 1);
+    return none;
+  }
+  static std::size_t slot_quad(std::size_t s) { return s / 4; }
+  static int slot_side(std::size_t s) { return static_cast<int>(s % 4); }
+
+  // Transition from the chart of slot y into that of slot x, both slots of one cell: the
+  // identity, or the gluing of their sides (the cell's diagonal).
+  Chart_transition within_cell(std::size_t x, std::size_t y) const
+  {
+    if(x == y) return Chart_transition();
+    return quads_[slot_quad(x)].from_neighbor[slot_side(x)];
+  }
+
+  // An arc: 4k + q, from saddle k's centre to corner q of its quad; its path of vertices
+  // (descending, q odd) or faces (ascending, q even) from the saddle to the extremum.
+  struct Arc
+  {
+    std::vector<std::size_t> path;
+  };
+
+  template <class TriangleMesh>
+  void build(const Morse_smale_complex<TriangleMesh>& msc)
+  {
+    const internal::Discrete_gradient& G = msc.gradient();
+    const std::size_t V = C_.number_of_vertices(), E = C_.number_of_edges(), F = C_.number_of_faces();
+    node_of_vertex_.assign(V, none);
+    face_quad_.assign(F, none);
+    into_.assign(3 * F, Chart_transition());
+    node_uv_.assign(3 * F, {0., 0.});
+    for(std::size_t e = 0; e < E; ++e)
+      if(C_.edge_faces[e][1] == none) { error_ = "the mesh has a border (the quasi-dual atlas handles closed meshes)"; return; }
+    const std::vector<std::size_t>& saddles = msc.saddles();
+    if(saddles.empty()) { error_ = "the complex has no saddle"; return; }
+
+    // nodes: the extrema
+    std::vector<std::size_t> node_of_min(V, none), node_of_max(F, none);
+    for(std::size_t m : msc.minima()) { node_of_min[m] = nodes_.size(); nodes_.push_back({m, false, m}); }
+    for(std::size_t t : msc.maxima()) { node_of_max[t] = nodes_.size(); nodes_.push_back({none, true, t}); }
+
+    // quads and their slots: slot 4k + j is the quadrant of quad k between corners j and j + 1
+    std::vector<std::size_t> saddle_of_edge(E, none);
+    std::vector<std::array<std::size_t, 4>> slot_flag(saddles.size());
+    std::vector<std::array<std::size_t, 2>> saddle_ab(saddles.size()), saddle_t01(saddles.size());
+    quads_.assign(saddles.size(), Quad());
+    for(std::size_t k = 0; k < saddles.size(); ++k)
+    {
+      const std::size_t e = saddles[k];
+      saddle_of_edge[e] = k;
+      const std::size_t t0 = C_.edge_faces[e][0], t1 = C_.edge_faces[e][1];
+      std::size_t i = 0;
+      while(C_.face_edges[t0][i] != e) ++i;
+      const std::size_t a = C_.face_vertices[t0][(i + 2) % 3], b = C_.face_vertices[t0][i];   // a → b in t0
+      saddle_ab[k] = {a, b};
+      saddle_t01[k] = {t0, t1};
+      Quad& Q = quads_[k];
+      Q.saddle = e;
+      Q.corners = {node_of_max[msc.maximum_basin(t0)], node_of_min[msc.minimum_basin(a)],
+                   node_of_max[msc.maximum_basin(t1)], node_of_min[msc.minimum_basin(b)]};
+      for(std::size_t c : Q.corners)
+        if(c == none) { error_ = "saddle " + std::to_string(e) + " does not reach an extremum"; return; }
+      slot_flag[k] = {flag_of(t0, e, a), flag_of(t1, e, a), flag_of(t1, e, b), flag_of(t0, e, b)};
+    }
+    // each cell glues the two slots it holds (its diagonal)
+    std::vector<std::size_t> cell_first(msc.number_of_cells(), none), cell_second(msc.number_of_cells(), none);
+    slot_cell_.assign(4 * saddles.size(), none);
+    for(std::size_t s = 0; s < 4 * saddles.size(); ++s)
+    {
+      const std::size_t c = msc.flag_cell(slot_flag[s / 4][s % 4]);
+      slot_cell_[s] = c;
+      if(cell_first[c] == none) cell_first[c] = s;
+      else if(cell_second[c] == none) cell_second[c] = s;
+      else { error_ = "cell " + std::to_string(c) + " meets more than two saddle quadrants"; return; }
+    }
+    for(std::size_t c = 0; c < cell_first.size(); ++c)
+    {
+      if(cell_first[c] == none) continue;
+      if(cell_second[c] == none) { error_ = "cell " + std::to_string(c) + " meets one saddle quadrant only"; return; }
+      const std::size_t x = cell_first[c], y = cell_second[c];
+      const std::size_t kx = slot_quad(x), ky = slot_quad(y);
+      const int jx = slot_side(x), jy = slot_side(y);
+      if((jx + jy) % 2 == 0 || quads_[kx].corners[jx] != quads_[ky].corners[(jy + 1) % 4] ||
+         quads_[kx].corners[(jx + 1) % 4] != quads_[ky].corners[jy])
+      { error_ = "cell " + std::to_string(c) + " glues two quads along sides that do not match"; return; }
+      quads_[kx].neighbor[jx] = ky; quads_[kx].neighbor_side[jx] = jy;
+      quads_[ky].neighbor[jy] = kx; quads_[ky].neighbor_side[jy] = jx;
+      quads_[kx].from_neighbor[jx] = side_gluing(kx, jx, ky, jy);
+      quads_[ky].from_neighbor[jy] = side_gluing(ky, jy, kx, jx);
+    }
+
+    // arcs and the walls they make
+    arcs_.assign(4 * saddles.size(), Arc());
+    for(const Separatrix& sp : msc.separatrices())
+    {
+      const std::size_t k = saddle_of_edge[sp.saddle];
+      if(k == none || sp.cells.empty()) continue;
+      std::size_t q;
+      if(sp.ascending) q = sp.cells.front() == saddle_t01[k][0] ? 0 : 2;
+      else q = sp.cells.front() == saddle_ab[k][0] ? 1 : 3;
+      arcs_[4 * k + q].path = sp.cells;
+    }
+    for(std::size_t s = 0; s < arcs_.size(); ++s)
+      if(arcs_[s].path.empty()) { error_ = "saddle " + std::to_string(saddles[s / 4]) + " lacks a separatrix"; return; }
+    primal_stack_.assign(E, {});
+    dual_stack_.assign(E, {});
+    std::vector<std::vector<std::size_t>> primal_at(E), dual_at(E);   // (arc, step) pairs, encoded
+    for(std::size_t s = 0; s < arcs_.size(); ++s)
+    {
+      const std::vector<std::size_t>& P = arcs_[s].path;
+      for(std::size_t i = 0; i + 1 < P.size(); ++i)
+      {
+        const std::size_t g = (s % 2 == 1) ? G.vertex_edge[P[i]] : G.face_edge[P[i]];
+        ((s % 2 == 1) ? primal_at : dual_at)[g].push_back(s);
+      }
+    }
+    // CW position of every edge around every vertex (closed mesh: one fan)
+    std::vector<std::vector<std::size_t>> cw_edges(V);
+    for(std::size_t v = 0; v < V; ++v)
+      HE_.for_each_incoming(v, [&](std::size_t h) { cw_edges[v].push_back(C_.face_edges[h / 3][h % 3]); });
+    auto ccw_angle_at_vertex = [&](std::size_t z, std::size_t out, std::size_t in) {
+      const std::vector<std::size_t>& L = cw_edges[z];
+      const std::size_t po = std::find(L.begin(), L.end(), out) - L.begin(), pi = std::find(L.begin(), L.end(), in) - L.begin();
+      return (po + L.size() - pi) % L.size();
+    };
+    auto ccw_angle_at_face = [&](std::size_t z, std::size_t out, std::size_t in) {
+      std::size_t ko = 0, ki = 0;
+      while(C_.face_edges[z][ko] != out) ++ko;
+      while(C_.face_edges[z][ki] != in) ++ki;
+      return (ki + 3 - ko) % 3;
+    };
+    auto step_of = [&](std::size_t s, std::size_t g) {
+      const std::vector<std::size_t>& P = arcs_[s].path;
+      for(std::size_t i = 0; i + 1 < P.size(); ++i)
+        if(((s % 2 == 1) ? G.vertex_edge[P[i]] : G.face_edge[P[i]]) == g) return i;
+      return none;
+    };
+    bool order_error = false;
+    auto left_of = [&](std::size_t g, std::size_t A, std::size_t B) {
+      // is arc A left of arc B on wall g (both run along it)?
+      const bool primal = A % 2 == 1;
+      const std::vector<std::size_t>& PA = arcs_[A].path;
+      const std::vector<std::size_t>& PB = arcs_[B].path;
+      std::size_t ia = step_of(A, g), ib = step_of(B, g);
+      while(ia > 0 && ib > 0 && PA[ia - 1] == PB[ib - 1]) { --ia; --ib; }
+      const std::size_t z = PA[ia];
+      auto edge_in = [&](std::size_t s, const std::vector<std::size_t>& P, std::size_t i) {
+        if(i == 0) return saddles[s / 4];
+        return primal ? G.vertex_edge[P[i - 1]] : G.face_edge[P[i - 1]];
+      };
+      const std::size_t out = primal ? G.vertex_edge[z] : G.face_edge[z];
+      const std::size_t in_a = edge_in(A, PA, ia), in_b = edge_in(B, PB, ib);
+      if(in_a == in_b) { order_error = true; return A < B; }
+      return primal ? ccw_angle_at_vertex(z, out, in_a) < ccw_angle_at_vertex(z, out, in_b)
+                    : ccw_angle_at_face(z, out, in_a) < ccw_angle_at_face(z, out, in_b);
+    };
+    for(std::size_t g = 0; g < E; ++g)
+    {
+      for(int pass = 0; pass < 2; ++pass)
+      {
+        std::vector<std::size_t> stack = pass == 0 ? primal_at[g] : dual_at[g];
+        if(stack.empty()) continue;
+        std::stable_sort(stack.begin(), stack.end(), [&](std::size_t A, std::size_t B) { return left_of(g, A, B); });
+        (pass == 0 ? primal_stack_ : dual_stack_)[g] = stack;
+      }
+    }
+    if(order_error) { error_ = "two separatrices share their whole path"; return; }
+
+    // walls: saddle edges and edges carrying a stack of arcs
+    saddle_index_ = saddle_of_edge;
+    edge_vertex_ = G.edge_vertex;
+    edge_face_ = G.edge_face;
+
+    // flag charts: breadth-first from the slots, never across a wall
+    const std::size_t flags = 6 * F;
+    flag_slot_.assign(flags, none);
+    std::vector<std::size_t> queue;
+    for(std::size_t s = 0; s < 4 * saddles.size(); ++s)
+    {
+      const std::size_t fl = slot_flag[s / 4][s % 4];
+      flag_slot_[fl] = s;
+      queue.push_back(fl);
+    }
+    for(std::size_t head = 0; head < queue.size(); ++head)
+    {
+      const std::size_t fl = queue[head];
+      for(int a = 0; a < 3; ++a)
+      {
+        const std::size_t g = flag_neighbor(fl, a);
+        if(g == none || flag_slot_[g] != none || wall(fl, a)) continue;
+        flag_slot_[g] = flag_slot_[fl];
+        queue.push_back(g);
+      }
+    }
+    for(std::size_t fl = 0; fl < flags; ++fl)
+      if(flag_slot_[fl] == none) { error_ = "face " + std::to_string(fl / 6) + " is in no saddle's quad"; return; }
+    for(std::size_t fl = 0; fl < flags; ++fl)
+      if(slot_cell_[flag_slot_[fl]] != msc.flag_cell(fl)) { error_ = "flag " + std::to_string(fl) + " left its cell"; return; }
+
+    // maximum nodes: the highest vertex of the maximum face that is not a node yet
+    const Vertex_order before = msc.order();
+    for(std::size_t n = 0; n < nodes_.size(); ++n)
+      if(!nodes_[n].maximum) node_of_vertex_[nodes_[n].vertex] = n;
+    cut_vertex_.assign(F, 3);
+    for(std::size_t n = 0; n < nodes_.size(); ++n)
+    {
+      if(!nodes_[n].maximum) continue;
+      const std::size_t t = nodes_[n].extremum;
+      int best = -1;
+      for(int k = 0; k < 3; ++k)
+      {
+        const std::size_t v = C_.face_vertices[t][k];
+        if(node_of_vertex_[v] != none) continue;
+        if(best < 0 || before(C_.face_vertices[t][best], v)) best = k;
+      }
+      if(best < 0) { error_ = "maximum face " + std::to_string(t) + " has no vertex free for its node"; return; }
+      nodes_[n].vertex = C_.face_vertices[t][best];
+      node_of_vertex_[nodes_[n].vertex] = n;
+      cut_vertex_[t] = best;
+    }
+
+    // each face: its flags chained from the one after the cut, their transitions into the
+    // face's chart (the chart of the first flag)
+    face_flag_transition_.assign(flags, Chart_transition());
+    for(std::size_t t = 0; t < F; ++t)
+    {
+      const int k = cut_vertex_[t] < 3 ? cut_vertex_[t] : 2;
+      // CCW around the centre: flag 2k+1, 2k (edge e_k from v_{k-1} to v_k), then edge e_{k+1}
+      std::array<std::size_t, 6> chain;
+      for(int i = 0; i < 3; ++i)
+      {
+        const int kk = (k + 1 + i) % 3;
+        chain[2 * i] = 6 * t + 2 * kk + 1;
+        chain[2 * i + 1] = 6 * t + 2 * kk;
+      }
+      face_quad_[t] = slot_quad(flag_slot_[chain[0]]);
+      face_flag_transition_[chain[0]] = Chart_transition();
+      for(int i = 0; i + 1 < 6; ++i)
+        face_flag_transition_[chain[i + 1]] = face_flag_transition_[chain[i]] * flag_transition(chain[i], chain[i + 1]);
+    }
+    if(!error_.empty()) return;
+    // half-edge transitions: through the flags at v_k on both sides of edge e_k
+    for(std::size_t t = 0; t < F; ++t)
+      for(std::size_t k = 0; k < 3; ++k)
+      {
+        const std::size_t h = 3 * t + k, o = HE_.opposite[h];
+        const std::size_t a = 6 * t + 2 * k, u = o / 3;
+        const std::size_t b = flag_of(u, C_.face_edges[t][k], C_.face_vertices[t][k]);
+        into_[h] = face_flag_transition_[a] * flag_transition(a, b) * face_flag_transition_[b].inverse();
+      }
+    if(!error_.empty()) return;
+
+    // node positions per face corner, carried around the node from one face where it is known
+    for(std::size_t n = 0; n < nodes_.size(); ++n)
+    {
+      const std::size_t v = nodes_[n].vertex;
+      std::vector<std::size_t> fan;
+      HE_.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
+      std::size_t start = 0;
+      if(nodes_[n].maximum)
+        while(fan[start] / 3 != nodes_[n].extremum) ++start;
+      const std::size_t h0 = fan[start], t0 = h0 / 3;
+      const std::size_t fl = 6 * t0 + 2 * (h0 % 3);   // flag (v, e_k, t0)
+      const std::size_t slot = flag_slot_[fl];
+      const int j = slot_side(slot);
+      const int corner = ((j % 2 == 1) != nodes_[n].maximum) ? j : (j + 1) % 4;   // odd corners are minima
+      if(quads_[slot_quad(slot)].corners[corner] != n)
+      { error_ = "node " + std::to_string(n) + " is not a corner of the quad of a face around it"; return; }
+      std::array<double, 2> p = face_flag_transition_[fl](corner_uv(corner));
+      for(std::size_t i = 0; i < fan.size(); ++i)
+      {
+        const std::size_t h = fan[(start + i) % fan.size()];
+        node_uv_[h] = p;
+        const std::size_t h_next = HE_.opposite[Triangle_halfedges::next(h)];
+        p = into_[h_next](p);
+      }
+      const std::array<double, 2>& q = node_uv_[fan[start]];
+      if(std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) > 1e-9)
+      { error_ = "the transitions around node " + std::to_string(n) + " do not fix its corner"; return; }
+    }
+  }
+
+  // Quad kx's side jx glued to quad ky's side jy: the transition from ky's chart into kx's,
+  // corner jy + 1 of ky onto corner jx of kx, corner jy onto corner jx + 1.
+  Chart_transition side_gluing(std::size_t, int jx, std::size_t, int jy) const
+  {
+    Chart_transition T;
+    T.r = ((jx - jy + 2) % 4 + 4) % 4;
+    const auto A = corner_uv(jx), B = Chart_transition::rotate(T.r, corner_uv(jy + 1));
+    T.t = {A[0] - B[0], A[1] - B[1]};
+    return T;
+  }
+
+  // The three neighbours of a flag: a = 0 across (mid e, centre), 1 across (v, centre),
+  // 2 across the half (v, mid e) into the other face.
+  std::size_t flag_neighbor(std::size_t fl, int a) const
+  {
+    const std::size_t t = fl / 6, k = (fl % 6) / 2, j = fl % 2;
+    if(a == 0) return fl ^ 1;
+    if(a == 1) return j == 0 ? 6 * t + 2 * ((k + 1) % 3) + 1 : 6 * t + 2 * ((k + 2) % 3);
+    const std::size_t e = C_.face_edges[t][k], u = C_.other_face(e, t);
+    const std::size_t v = C_.face_vertices[t][j == 0 ? k : (k + 2) % 3];
+    return u == none ? none : flag_of(u, e, v);
+  }
+  bool wall(std::size_t fl, int a) const
+  {
+    const std::size_t e = C_.face_edges[fl / 6][(fl % 6) / 2];
+    if(a == 1) return false;
+    if(saddle_index_[e] != none) return true;
+    return a == 0 ? !dual_stack_[e].empty() : !primal_stack_[e].empty();
+  }
+
+  // The transition from the chart of flag y into the chart of flag x, adjacent flags.
+  Chart_transition flag_transition(std::size_t x, std::size_t y)
+  {
+    int a = -1;
+    for(int i = 0; i < 3; ++i)
+      if(flag_neighbor(x, i) == y) a = i;
+    if(a < 0) { error_ = "internal: flags " + std::to_string(x) + " and " + std::to_string(y) + " are not adjacent"; return {}; }
+    const std::size_t sx = flag_slot_[x], sy = flag_slot_[y];
+    if(!wall(x, a))
+    {
+      if(slot_cell_[sx] != slot_cell_[sy]) { error_ = "flags " + std::to_string(x) + ", " + std::to_string(y) + " in two cells without a wall"; return {}; }
+      return within_cell(sx, sy);
+    }
+    // the stack of arcs on the wall, left to right, and whether x is on its left
+    const std::size_t t = x / 6, k = (x % 6) / 2, e = C_.face_edges[t][k];
+    std::vector<std::size_t> stack;
+    bool x_left;
+    if(saddle_index_[e] != none)
+    {
+      // arcs leaving the saddle's centre: (q = 0) into t0, (2) into t1, (1) to a, (3) to b
+      const std::size_t ks = saddle_index_[e];
+      const std::size_t t0 = C_.edge_faces[e][0];
+      std::size_t i = 0;
+      while(C_.face_edges[t0][i] != e) ++i;
+      const std::size_t va = C_.face_vertices[t0][(i + 2) % 3];
+      if(a == 0)
+      {
+        stack = {4 * ks + (t == t0 ? 0 : 2)};
+        x_left = x % 2 == 1;                    // travelling into the face: v_{k-1}'s flag on the left
+      }
+      else
+      {
+        const std::size_t v = C_.face_vertices[t][x % 2 == 0 ? k : (k + 2) % 3];
+        stack = {4 * ks + (v == va ? 1 : 3)};
+        x_left = (v == va) ? t != t0 : t == t0; // towards a the left face is t1; towards b, t0
+      }
+    }
+    else if(a == 0)
+    {
+      stack = dual_stack_[e];
+      const std::size_t u = edge_face_[e];     // the arcs run from u through e
+      x_left = (t == u) ? x % 2 == 0 : x % 2 == 1;
+    }
+    else
+    {
+      stack = primal_stack_[e];
+      const std::size_t w = edge_vertex_[e];   // the arcs run from w along e
+      x_left = C_.face_vertices[t][(k + 2) % 3] == w;   // e_k runs w → other in t: t on the left
+    }
+    if(stack.empty()) { error_ = "internal: a wall without arcs at edge " + std::to_string(e); return {}; }
+    const std::size_t L = x_left ? sx : sy, R = x_left ? sy : sx;
+    // left of arc 4k+q is slot 4k+q, right of it slot 4k+q−1
+    auto left_slot = [](std::size_t arc) { return arc; };
+    auto right_slot = [](std::size_t arc) { return 4 * (arc / 4) + (arc % 4 + 3) % 4; };
+    Chart_transition T;   // chart of R → chart of L, built from the left
+    std::size_t current = L;
+    for(std::size_t arc : stack)
+    {
+      if(slot_cell_[left_slot(arc)] != slot_cell_[current])
+      { error_ = "the stack of separatrices at edge " + std::to_string(e) + " is out of order"; return {}; }
+      T = T * within_cell(current, left_slot(arc));
+      current = right_slot(arc);
+    }
+    if(slot_cell_[current] != slot_cell_[R])
+    { error_ = "the stack of separatrices at edge " + std::to_string(e) + " does not end in the right cell"; return {}; }
+    T = T * within_cell(current, R);
+    return x_left ? T : T.inverse();
+  }
+
+  internal::Triangle_complex C_;
+  Triangle_halfedges HE_;
+  int d_;
+  std::string error_;
+  std::vector<Quad> quads_;
+  std::vector<Node> nodes_;
+  std::vector<std::size_t> node_of_vertex_, face_quad_, slot_cell_, flag_slot_;
+  std::vector<int> cut_vertex_;
+  std::vector<Arc> arcs_;
+  std::vector<std::vector<std::size_t>> primal_stack_, dual_stack_;
+  std::vector<std::size_t> saddle_index_, edge_vertex_, edge_face_;
+  std::vector<Chart_transition> face_flag_transition_, into_;
+  std::vector<std::array<double, 2>> node_uv_;
+};
+
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif
