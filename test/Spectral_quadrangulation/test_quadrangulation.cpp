@@ -11,6 +11,7 @@
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_layout.h>
 
 #include <CGAL/boost/graph/helpers.h>
@@ -20,6 +21,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <map>
 #include <random>
 #include <set>
 #include <vector>
@@ -559,6 +561,139 @@ BOOST_AUTO_TEST_CASE(merged_node_clusters)
     BOOST_TEST(Qm.irregular_interior == 0u);
     BOOST_TEST(Qm.euler_characteristic == 0);
   }
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(atlas)
+
+// Largest disagreement, over every interior half-edge, between the uvs of an edge's endpoints
+// in the two faces' charts once brought together by the atlas's transition.
+double atlas_seam_gap(const SQ::Quasi_dual_atlas& A, const SQ::Seamless_parameterization& S)
+{
+  double gap = 0;
+  const auto& HE = A.halfedges();
+  for(std::size_t h = 0; h < HE.opposite.size(); ++h)
+  {
+    const std::size_t o = HE.opposite[h];
+    // h runs v_{k-1} → v_k in its face; o runs v_k → v_{k-1} in the other
+    const std::array<std::size_t, 2> here{SQ::Triangle_halfedges::prev(h), h}, there{o, SQ::Triangle_halfedges::prev(o)};
+    for(int i = 0; i < 2; ++i)
+    {
+      const auto p = A.transition_into(h)(S.corner_uv[there[i]]);
+      gap = (std::max)(gap, std::abs(p[0] - S.corner_uv[here[i]][0]) + std::abs(p[1] - S.corner_uv[here[i]][1]));
+    }
+  }
+  return gap;
+}
+
+BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
+{
+  // the same cube as through Quad_layout, from the complex's combinatorics alone
+  const Mesh m = unit_sphere(4);
+  const MSC msc(m, sample(m, [](const Point& p) { const Point q = rotated(p); return q.x() * q.y() * q.z(); }));
+  const auto G = SQ::make_layout_geometry(m);
+  for(int d = 1; d <= 4; ++d)
+  {
+    const SQ::Quasi_dual_atlas A(msc, d);
+    BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+    BOOST_TEST(A.number_of_quads() == 6u);
+    BOOST_TEST(A.number_of_nodes() == 8u);
+    const auto S = SQ::compute_seamless_parameterization(A, G);
+    BOOST_TEST(S.flipped_faces == 0u);
+    BOOST_TEST(atlas_seam_gap(A, S) < 1e-10);
+    const auto soup = SQ::extract_quad_soup(A, S, G);
+    BOOST_TEST(soup.unlocated_samples == 0u);
+    const Mesh q = quads_of(soup);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST(Qm.quads == std::size_t(6 * d * d));
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.euler_characteristic == 2);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.scaled_jacobian_min > 0);
+    std::size_t valence_3 = 0;
+    for(auto v : q.vertices()) valence_3 += q.degree(v) == 3;
+    BOOST_TEST(valence_3 == 8u);
+    if(d >= 3) BOOST_TEST(Qm.hausdorff_relative < 0.05);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(low_valence_extrema_are_removed)
+{
+  // every extremum left with fewer than 3 separatrices could not be cancelled legally: both
+  // arcs of its only saddle reach it
+  std::mt19937 rng(11);
+  for(int trial = 0; trial < 6; ++trial)
+  {
+    const Mesh m = trial % 2 ? torus(60, 30) : unit_sphere(3);
+    MSC msc(m, random_field(m, rng));
+    msc.simplify(0.01);
+    msc.remove_low_valence_extrema(3);
+    BOOST_TEST(msc.check_invariants().empty(), msc.check_invariants());
+    std::map<std::pair<bool, std::size_t>, std::set<std::size_t>> saddles_at;
+    std::map<std::pair<bool, std::size_t>, std::size_t> arcs_at;
+    for(const auto& sp : msc.separatrices())
+    {
+      ++arcs_at[{sp.ascending, sp.extremum}];
+      saddles_at[{sp.ascending, sp.extremum}].insert(sp.saddle);
+    }
+    for(const auto& [key, arcs] : arcs_at)
+      if(arcs < 3) BOOST_TEST(saddles_at[key].size() == 1u);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(random_fields_give_closed_quad_meshes)
+{
+  // Whatever the separatrices do (merge, pinch cells to nothing), the atlas is a closed quad
+  // layout and the output its d × d subdivision: every face a quad, a manifold closed mesh, the
+  // input's Euler characteristic, d² quads per saddle; the charts agree across every edge.
+  std::mt19937 rng(5);
+  std::size_t merged = 0, atlases = 0;
+  for(int trial = 0; trial < 10; ++trial)
+  {
+    const Mesh m = trial % 2 ? torus(80, 40) : unit_sphere(4);
+    const long chi = long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
+    MSC msc(m, random_field(m, rng, 6));
+    msc.simplify(0.01);
+    msc.remove_low_valence_extrema(3);
+    if(msc.saddles().empty()) continue;
+    const int d = 2 + trial % 3;
+    const SQ::Quasi_dual_atlas A(msc, d);
+    BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+    ++atlases;
+    for(std::size_t e = 0; e < A.complex().number_of_edges(); ++e)
+      merged += A.separatrices_along(e)[0] > 1 || A.separatrices_along(e)[1] > 1;
+    const auto G = SQ::make_layout_geometry(m);
+    const auto S = SQ::compute_seamless_parameterization(A, G);   // throws if a transition loop fails
+    BOOST_TEST(atlas_seam_gap(A, S) < 1e-9);
+    const Mesh q = quads_of(SQ::extract_quad_soup(A, S, G));
+    const auto Qm = SQ::compute_quad_mesh_quality(q);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.quads == A.number_of_quads() * std::size_t(d * d));
+    BOOST_TEST(Qm.quads == msc.saddles().size() * std::size_t(d * d));
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.manifold);
+    BOOST_TEST(Qm.euler_characteristic == chi);
+  }
+  BOOST_TEST(atlases >= 6u);
+  BOOST_TEST(merged > 0u);   // stacks of merged separatrices were met and composed through
+}
+
+BOOST_AUTO_TEST_CASE(atlas_refusals_are_named)
+{
+  // a mesh with a border, and a field without saddles: an error, and the stages refuse it
+  const Mesh square = planar_grid(8, 8);
+  const MSC a(square, sample(square, [](const Point& p) { return std::cos(3 * p.x()) * std::cos(3 * p.y()); }));
+  const SQ::Quasi_dual_atlas A(a, 2);
+  BOOST_TEST(!A.is_valid());
+  BOOST_TEST(A.error().find("border") != std::string::npos);
+  const auto G = SQ::make_layout_geometry(square);
+  BOOST_CHECK_THROW(SQ::compute_seamless_parameterization(A, G), SQ::Invalid_input);
+  const Mesh ball = unit_sphere(3);
+  const MSC b(ball, sample(ball, [](const Point& p) { return p.z(); }));
+  const SQ::Quasi_dual_atlas B(b, 2);
+  BOOST_TEST(!B.is_valid());
+  BOOST_CHECK_THROW(SQ::Quasi_dual_atlas(b, 0), SQ::Invalid_input);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

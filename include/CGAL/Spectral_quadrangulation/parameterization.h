@@ -143,25 +143,13 @@ struct Vertex_dofs
 
 namespace internal {
 
-// A soft constraint: the affine combination Σ weight_i û_i of face corners (in their face's
-// chart), mapped by `to_chart`, should lie on the line through `point` with normal `normal`.
-struct Soft_line_constraint
-{
-  std::array<std::size_t, 2> corners{{no_cell, no_cell}};
-  std::array<double, 2> weights{{1., 0.}};
-  Chart_transition to_chart;
-  std::array<double, 2> point{{0., 0.}}, normal{{0., 0.}};
-  double strength = 1.;
-};
-
 // The Dirichlet system of §5.2 over the free coordinates of the vertices (S.corner_transition
 // set, dofs describing each vertex's constraint), solved with the remedies of §5.3 in order;
 // fills corner_uv, energy, weights, flipped and degenerate faces, unknowns and the home uvs.
 template <class IsNode, class NodeUV, class IsFlat, class NamedParameters>
 void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& HE, const Layout_geometry& geometry,
                            std::vector<Vertex_dofs>& dofs, const IsNode& is_node, const NodeUV& node_uv,
-                           const IsFlat& is_flat, Seamless_parameterization& S, const NamedParameters& np,
-                           const std::vector<Soft_line_constraint>& soft = {})
+                           const IsFlat& is_flat, Seamless_parameterization& S, const NamedParameters& np)
 {
   const std::size_t V = C.number_of_vertices(), F = C.number_of_faces(), none = Triangle_halfedges::none;
   std::size_t n = 0;
@@ -229,36 +217,6 @@ void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& 
         for(int c = 0; c < ni; ++c)
           triplets.emplace_back(ja, static_cast<Eigen::Index>(dofs[vi].offset + c), -w[e] * dot(Gj[a], Gi[c]));
       }
-    }
-    for(const Soft_line_constraint& sc : soft)
-    {
-      // r = Σ w_i g·(c_i + G_i s_i) + n·t − n·p,  g = R^{−r} n
-      const auto g = Chart_transition::rotate(-sc.to_chart.r, sc.normal);
-      double r0 = sc.normal[0] * (sc.to_chart.t[0] - sc.point[0]) + sc.normal[1] * (sc.to_chart.t[1] - sc.point[1]);
-      std::array<std::array<double, 2>, 2> coeff{};   // per corner, per unknown
-      std::array<int, 2> count{{0, 0}};
-      std::array<std::size_t, 2> offset{{0, 0}};
-      for(int i = 0; i < 2; ++i)
-      {
-        if(sc.corners[i] == no_cell) continue;
-        std::array<double, 2> c;
-        std::array<std::array<double, 2>, 2> Gc{};
-        corner_affine(sc.corners[i], c, Gc);
-        const std::size_t v = C.face_vertices[sc.corners[i] / 3][sc.corners[i] % 3];
-        count[i] = is_node(v) ? 0 : dofs[v].count;
-        offset[i] = dofs[v].offset;
-        r0 += sc.weights[i] * (g[0] * c[0] + g[1] * c[1]);
-        for(int a = 0; a < count[i]; ++a) coeff[i][a] = sc.weights[i] * (g[0] * Gc[a][0] + g[1] * Gc[a][1]);
-      }
-      for(int i = 0; i < 2; ++i)
-        for(int a = 0; a < count[i]; ++a)
-        {
-          const auto ia = static_cast<Eigen::Index>(offset[i] + a);
-          b[ia] -= sc.strength * coeff[i][a] * r0;
-          for(int j = 0; j < 2; ++j)
-            for(int c = 0; c < count[j]; ++c)
-              triplets.emplace_back(ia, static_cast<Eigen::Index>(offset[j] + c), sc.strength * coeff[i][a] * coeff[j][c]);
-        }
     }
     Eigen::VectorXd s;
     if(n > 0)
@@ -593,7 +551,7 @@ inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry&
 ///   not a node (an inconsistent atlas).
 template <class NamedParameters = parameters::Default_named_parameters>
 Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry,
-                                                            bool pin_node_rings = true, double arc_weight = 10.,
+                                                            bool pin_node_rings = true,
                                                             const NamedParameters& np = parameters::default_values())
 {
   const auto clock_start = std::chrono::steady_clock::now();
@@ -624,26 +582,9 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
     S.home_patch[v] = atlas.face_quad(fan[0] / 3);
     if(atlas.is_node(v)) dofs[v].count = 0;
   }
-  // separatrices softly on their quads' diagonals (the saddle at the centre, arcs to the corners)
-  std::vector<internal::Soft_line_constraint> soft;
-  const double d = atlas.subdivision();
-  for(const Quasi_dual_atlas::Arc_constraint& ac : atlas.arc_constraints())
-  {
-    internal::Soft_line_constraint sc;
-    sc.corners = ac.corners;
-    sc.weights = ac.corners[1] == none ? std::array<double, 2>{1., 0.} : std::array<double, 2>{0.5, 0.5};
-    sc.to_chart = ac.to_quad;
-    sc.point = {0.5 * d, 0.5 * d};
-    const auto corner = atlas.corner_uv(ac.corner);
-    const double dx = corner[0] - sc.point[0], dy = corner[1] - sc.point[1], len = std::sqrt(dx * dx + dy * dy);
-    sc.normal = {-dy / len, dx / len};
-    sc.strength = arc_weight;
-    soft.push_back(sc);
-  }
   auto solve = [&]() {
     internal::solve_seamless_system(C, HE, geometry, dofs, [&](std::size_t v) { return atlas.is_node(v); },
-                                    [&](std::size_t h) { return atlas.node_uv(h); }, [](std::size_t) { return false; }, S, np,
-                                    soft);
+                                    [&](std::size_t h) { return atlas.node_uv(h); }, [](std::size_t) { return false; }, S, np);
   };
   solve();
   if(pin_node_rings && S.flipped_faces > 0)

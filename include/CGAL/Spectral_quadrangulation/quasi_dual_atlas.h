@@ -58,19 +58,6 @@ public:
     std::size_t extremum = none; // the critical cell: minimum vertex or maximum face
   };
 
-  /// A separatrix point the parameterization should keep on its quad's diagonal: the vertex
-  /// (descending arcs run along mesh edges) or the midpoint of the edge (ascending arcs cross
-  /// edges) at `vertices`, seen in the chart of `face` and mapped by `to_quad` into the chart of
-  /// quad `quad`, lies on the segment from the quad's centre to its corner `corner`.
-  struct Arc_constraint
-  {
-    std::size_t quad = none;
-    int corner = 0;
-    std::size_t face = none;
-    std::array<std::size_t, 2> corners{{none, none}};   // face corners (3t + k); the second none for a vertex
-    Chart_transition to_quad;
-  };
-
   /// Builds the atlas of `msc` (closed mesh) with charts [0, d]².
   /// `error()` is non-empty when the complex has no valid quasi-dual layout.
   template <class TriangleMesh>
@@ -110,10 +97,6 @@ public:
   /// The fixed position, in the chart of face h / 3, of the node at corner h (vertex v_k of
   /// face t for h = 3t + k); only meaningful when that vertex is a node.
   const std::array<double, 2>& node_uv(std::size_t h) const { return node_uv_[h]; }
-
-  /// The separatrix points to keep on their diagonals: every point of a separatrix that runs
-  /// alone (where separatrices have merged, they would be asked to lie on several diagonals).
-  const std::vector<Arc_constraint>& arc_constraints() const { return arc_constraints_; }
 
   /// The quadrant (4 × quad + side) holding flag fl of the barycentric subdivision, and the
   /// numbers of separatrices running along edge e (descending, ascending).
@@ -378,47 +361,6 @@ private:
       }
     if(!error_.empty()) return;
 
-    // separatrix points that run alone, for the parameterization's diagonal constraints
-    for(std::size_t arc = 0; arc < arcs_.size(); ++arc)
-    {
-      const std::vector<std::size_t>& P = arcs_[arc].path;
-      const bool descending = arc % 2 == 1;
-      for(std::size_t i = 0; i + 1 < P.size(); ++i)
-      {
-        const std::size_t g = descending ? G.vertex_edge[P[i]] : G.face_edge[P[i]];
-        if((descending ? primal_stack_[g] : dual_stack_[g]).size() != 1) continue;
-        Arc_constraint ac;
-        ac.quad = arc / 4;
-        ac.corner = static_cast<int>(arc % 4);
-        std::size_t x;   // the flag on the arc's left, in the cell of quadrant `arc`
-        if(descending)
-        {
-          if(node_of_vertex_[P[i]] != none) continue;
-          // the face where g runs P[i] → P[i+1] counter-clockwise
-          std::size_t t = none, k = 0;
-          for(std::size_t u : C_.edge_faces[g])
-            for(std::size_t kk = 0; kk < 3; ++kk)
-              if(C_.face_edges[u][kk] == g && C_.face_vertices[u][(kk + 2) % 3] == P[i]) { t = u; k = kk; }
-          if(t == none) continue;
-          x = 6 * t + 2 * k + 1;
-          ac.face = t;
-          ac.corners = {3 * t + (k + 2) % 3, none};
-        }
-        else
-        {
-          const std::size_t u = P[i];
-          std::size_t k = 0;
-          while(C_.face_edges[u][k] != g) ++k;
-          x = 6 * u + 2 * k;
-          ac.face = u;
-          ac.corners = {3 * u + (k + 2) % 3, 3 * u + k};
-        }
-        if(slot_cell_[flag_slot_[x]] != slot_cell_[arc]) continue;
-        ac.to_quad = within_cell(arc, flag_slot_[x]) * face_flag_transition_[x].inverse();
-        arc_constraints_.push_back(ac);
-      }
-    }
-
     // node positions per face corner, carried around the node from one face where it is known
     for(std::size_t n = 0; n < nodes_.size(); ++n)
     {
@@ -557,7 +499,6 @@ private:
   std::vector<std::size_t> node_of_vertex_, face_quad_, slot_cell_, flag_slot_;
   std::vector<int> cut_vertex_;
   std::vector<Arc> arcs_;
-  std::vector<Arc_constraint> arc_constraints_;
   std::vector<std::vector<std::size_t>> primal_stack_, dual_stack_;
   std::vector<std::size_t> saddle_index_, edge_vertex_, edge_face_;
   std::vector<Chart_transition> face_flag_transition_, into_;
