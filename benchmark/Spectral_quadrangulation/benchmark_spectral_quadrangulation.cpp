@@ -9,6 +9,8 @@
 //        benchmark_spectral_quadrangulation --quads mesh [P] [d]   (stages 5–6: of 8 candidate
 //        eigenfunctions near P patches, how many give a valid quasi-dual layout; for the first
 //        one, seconds of layout, parameterization and extraction, and the quad mesh quality)
+//        benchmark_spectral_quadrangulation --atlas mesh [P] [d]   (stages 5–6 through the
+//          quasi-dual atlas on each of 8 candidates; one JSON line each)
 //        benchmark_spectral_quadrangulation --quads-sphere level [d]   (the same stages on the
 //        cube layout of f = xyz on an icosphere of 10·4^level + 2 vertices)
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -21,6 +23,7 @@
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_layout.h>
 
 #include <sys/resource.h>
@@ -162,6 +165,59 @@ int main(int argc, char** argv)
               << ",\"seconds_complex\":" << seconds_since(t0);
     quad_stages(mesh, msc, d, std::cout);
     std::cout << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
+    return 0;
+  }
+  if(std::string(argv[1]) == "--atlas" && argc > 2)
+  {
+    // stages 5–6 through the quasi-dual atlas, on each of 8 eigenfunctions near the target
+    Mesh mesh;
+    if(!CGAL::IO::read_polygon_mesh(argv[2], mesh)) return 1;
+    const double patches = argc > 3 ? std::atof(argv[3]) : 100.;
+    const int d = argc > 4 ? std::atoi(argv[4]) : 3;
+    auto t0 = std::chrono::steady_clock::now();
+    const SQ::Discrete_operators ops = SQ::compute_discrete_operators(mesh);
+    const double sigma = 2. * CGAL_PI * CGAL_PI * patches / ops.total_area;
+    const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 8, sigma);
+    const double t_band = seconds_since(t0);
+    const SQ::Layout_geometry G = SQ::make_layout_geometry(mesh);
+    for(Eigen::Index c = 0; c < band.values.size(); ++c)
+    {
+      t0 = std::chrono::steady_clock::now();
+      SQ::Morse_smale_complex<Mesh> msc(mesh, band.vectors.col(c));
+      msc.simplify(1.0, static_cast<std::size_t>(patches));
+      const std::size_t removed = msc.remove_low_valence_extrema(3);
+      const double t_complex = seconds_since(t0);
+      t0 = std::chrono::steady_clock::now();
+      const SQ::Quasi_dual_atlas atlas(msc, d);
+      const double t_atlas = seconds_since(t0);
+      std::cout << "{\"mesh\":\"" << argv[2] << "\",\"vertices\":" << mesh.number_of_vertices() << ",\"target_patches\":" << patches
+                << ",\"d\":" << d << ",\"candidate\":" << c << ",\"seconds_operators_band\":" << t_band
+                << ",\"seconds_complex\":" << t_complex << ",\"low_valence_removed\":" << removed
+                << ",\"saddles\":" << msc.saddles().size() << ",\"seconds_layout\":" << t_atlas
+                << ",\"layout_valid\":" << (atlas.is_valid() ? "true" : "false");
+      if(atlas.is_valid())
+      {
+        const SQ::Seamless_parameterization S = SQ::compute_seamless_parameterization(atlas, G);
+        const SQ::Quad_soup soup = SQ::extract_quad_soup(atlas, S, G);
+        std::cout << ",\"unknowns\":" << S.unknowns << ",\"flipped_faces\":" << S.flipped_faces << ",\"weights\":" << int(S.weights)
+                  << ",\"seconds_parameterization\":" << S.seconds << ",\"seconds_extraction\":" << soup.seconds
+                  << ",\"unlocated_samples\":" << soup.unlocated_samples;
+        Mesh quads;
+        try
+        {
+          SQ::quad_soup_to_mesh(soup, quads);
+          const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
+          std::cout << ",\"quads\":" << Q.quads << ",\"faces\":" << Q.faces << ",\"irregular_interior\":" << Q.irregular_interior
+                    << ",\"euler\":" << Q.euler_characteristic << ",\"closed\":" << (Q.closed ? "true" : "false")
+                    << ",\"inverted_quads\":" << Q.inverted_quads << ",\"min_scaled_jacobian\":" << Q.scaled_jacobian_min
+                    << ",\"angle_deviation_mean\":" << Q.angle_deviation_mean << ",\"hausdorff_relative\":" << Q.hausdorff_relative
+                    << ",\"mean_distance_relative\":" << Q.mean_distance_relative;
+        }
+        catch(const std::exception& e) { std::cout << ",\"extraction_error\":\"" << e.what() << "\""; }
+      }
+      else std::cout << ",\"layout_error\":\"" << atlas.error() << "\"";
+      std::cout << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
+    }
     return 0;
   }
   if(std::string(argv[1]) == "--quads" && argc > 2)
