@@ -157,6 +157,25 @@ Mesh quads_of(const SQ::Quad_soup& soup)
   return out;
 }
 
+// The xyz sphere's output: a cube of 6·d² quads, 8 valence-3 vertices, χ 2, closed, no fold.
+void check_cube(const SQ::Quad_soup& soup, const Mesh& m, int d)
+{
+  BOOST_TEST(soup.unlocated_samples == 0u);
+  const Mesh q = quads_of(soup);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+  BOOST_TEST(Qm.quads == std::size_t(6 * d * d));
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.irregular_interior == 8u);
+  BOOST_TEST(Qm.euler_characteristic == 2);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+  std::size_t valence_3 = 0;
+  for(auto v : q.vertices()) valence_3 += q.degree(v) == 3;
+  BOOST_TEST(valence_3 == 8u);
+  if(d >= 3) BOOST_TEST(Qm.hausdorff_relative < 0.05);
+}
+
+
 // Figure 2's cos πx cos πy sampled on the vertices of flat_torus(N, N, 2/N)
 Eigen::VectorXd figure_2_on_vertices(int N)
 {
@@ -472,19 +491,7 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
     BOOST_TEST(S.flipped_faces == 0u);
     BOOST_TEST(seam_gap(L, S) < 1e-10);
     const auto soup = SQ::extract_quad_soup(L, S, G);
-    BOOST_TEST(soup.unlocated_samples == 0u);
-    const Mesh q = quads_of(soup);
-    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
-    BOOST_TEST(Qm.quads == std::size_t(6 * d * d));
-    BOOST_TEST(Qm.faces == Qm.quads);
-    BOOST_TEST(Qm.irregular_interior == 8u);
-    BOOST_TEST(Qm.euler_characteristic == 2);
-    BOOST_TEST(Qm.closed);
-    BOOST_TEST(Qm.scaled_jacobian_min > 0);
-    std::size_t valence_3 = 0;
-    for(auto v : q.vertices()) valence_3 += q.degree(v) == 3;
-    BOOST_TEST(valence_3 == 8u);
-    if(d >= 3) BOOST_TEST(Qm.hausdorff_relative < 0.05);
+    check_cube(soup, m, d);
   }
 }
 
@@ -603,18 +610,7 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
     BOOST_TEST(S.flipped_faces == 0u);
     BOOST_TEST(atlas_seam_gap(A, S) < 1e-10);
     const auto soup = SQ::extract_quad_soup(A, S, G);
-    BOOST_TEST(soup.unlocated_samples == 0u);
-    const Mesh q = quads_of(soup);
-    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
-    BOOST_TEST(Qm.quads == std::size_t(6 * d * d));
-    BOOST_TEST(Qm.faces == Qm.quads);
-    BOOST_TEST(Qm.euler_characteristic == 2);
-    BOOST_TEST(Qm.closed);
-    BOOST_TEST(Qm.scaled_jacobian_min > 0);
-    std::size_t valence_3 = 0;
-    for(auto v : q.vertices()) valence_3 += q.degree(v) == 3;
-    BOOST_TEST(valence_3 == 8u);
-    if(d >= 3) BOOST_TEST(Qm.hausdorff_relative < 0.05);
+    check_cube(soup, m, d);
   }
 }
 

@@ -143,6 +143,17 @@ struct Vertex_dofs
 
 namespace internal {
 
+// A parameterization of V vertices and F faces before its solve: identity transitions, no home.
+inline Seamless_parameterization unsolved_parameterization(std::size_t V, std::size_t F)
+{
+  Seamless_parameterization S;
+  S.corner_uv.assign(3 * F, {0., 0.});
+  S.corner_transition.assign(3 * F, Chart_transition());
+  S.home_patch.assign(V, no_cell);
+  S.uv.assign(V, {0., 0.});
+  return S;
+}
+
 // The Dirichlet system of §5.2 over the free coordinates of the vertices (S.corner_transition
 // set, dofs describing each vertex's constraint), solved with the remedies of §5.3 in order;
 // fills corner_uv, energy, weights, flipped and degenerate faces, unknowns and the home uvs.
@@ -288,11 +299,7 @@ Seamless_parameterization compute_seamless_parameterization(const Quad_layout& l
   const internal::Triangle_complex& C = layout.complex();
   const Triangle_halfedges& HE = layout.halfedges();
   const std::size_t V = C.number_of_vertices(), F = C.number_of_faces(), none = Quad_layout::none;
-  Seamless_parameterization S;
-  S.corner_uv.assign(3 * F, {0., 0.});
-  S.corner_transition.assign(3 * F, Chart_transition());
-  S.home_patch.assign(V, none);
-  S.uv.assign(V, {0., 0.});
+  Seamless_parameterization S = internal::unsolved_parameterization(V, F);
 
   // constraints: features (fixed by arc length) and border sides (fixed or sliding)
   std::vector<internal::Vertex_dofs> dofs(V);
@@ -559,11 +566,7 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
   const internal::Triangle_complex& C = atlas.complex();
   const Triangle_halfedges& HE = atlas.halfedges();
   const std::size_t V = C.number_of_vertices(), F = C.number_of_faces(), none = Quasi_dual_atlas::none;
-  Seamless_parameterization S;
-  S.corner_uv.assign(3 * F, {0., 0.});
-  S.corner_transition.assign(3 * F, Chart_transition());
-  S.home_patch.assign(V, none);
-  S.uv.assign(V, {0., 0.});
+  Seamless_parameterization S = internal::unsolved_parameterization(V, F);
   std::vector<internal::Vertex_dofs> dofs(V);
   std::vector<std::size_t> fan;
   for(std::size_t v = 0; v < V; ++v)
