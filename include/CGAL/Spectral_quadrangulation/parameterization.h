@@ -35,6 +35,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -186,6 +187,7 @@ void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& 
   mean_abs = cot_weight.empty() ? 1. : mean_abs / static_cast<double>(cot_weight.size());
 
   auto solver = internal::make_spd_solver(np);
+  Seamless_parameterization best;
   for(Parameterization_weights weights : {Parameterization_weights::cotangent, Parameterization_weights::clamped_cotangent,
                                           Parameterization_weights::uniform})
   {
@@ -271,6 +273,9 @@ void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& 
       else if(!(S.signed_area(t) > 0)) ++S.flipped_faces;
     }
     if(S.flipped_faces == 0) break;
+    // keep the remedy that folds least (the later ones are not always better)
+    if(weights == Parameterization_weights::cotangent || S.flipped_faces < best.flipped_faces) best = S;
+    if(weights == Parameterization_weights::uniform && best.flipped_faces < S.flipped_faces) S = best;
   }
   for(std::size_t v = 0; v < V; ++v)
   {
@@ -279,6 +284,120 @@ void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& 
     const std::size_t h = HE.vertex_corner[v];
     S.uv[v] = S.corner_transition[h].inverse()(S.corner_uv[h]);
   }
+}
+
+// Untangling (ALGORITHMS.md §5.3, after the remedies of the weights). The signed area of a
+// face is linear in the home uv u of each of its vertices, A_t(u) = g_t · u + c_t, so each free
+// vertex of a folded face (and of its ring, for room) moves, within a box of its mean distance
+// to its neighbours, to where the smallest area of its faces is largest, or, where no position
+// unfolds them all, to where their folded area Σ max(0, −A_t) is least; both optima lie at
+// vertices of the arrangement of the lines involved, which are tried. Sweeps while the folds
+// shrink; nodes and constrained vertices stay. Returns the folds left.
+template <class IsNode>
+std::size_t untangle(const Triangle_complex& C, const Triangle_halfedges& HE, const std::vector<Vertex_dofs>& dofs,
+                     const IsNode& is_node, Seamless_parameterization& S, int sweeps = 30)
+{
+  const std::size_t V = C.number_of_vertices(), F = C.number_of_faces();
+  auto folded = [&](std::size_t t) { return !(S.signed_area(t) > 0); };
+  std::vector<std::size_t> fan;
+  std::vector<std::array<double, 3>> rows;   // g0, g1, c
+  std::size_t folds = 0;
+  for(std::size_t t = 0; t < F; ++t) folds += folded(t);
+  Seamless_parameterization best_state;
+  for(int sweep = 0; sweep < sweeps && folds > 0; ++sweep)
+  {
+    best_state = S;
+    std::vector<unsigned char> active(V, 0);
+    for(std::size_t t = 0; t < F; ++t)
+      if(folded(t))
+        for(std::size_t v : C.face_vertices[t])
+        {
+          active[v] = 1;
+          for(std::size_t e : C.vertex_edges[v]) active[C.other_vertex(e, v)] = 1;
+        }
+    for(std::size_t v = 0; v < V; ++v)
+    {
+      if(!active[v] || is_node(v) || dofs[v].count != 2 || HE.vertex_corner[v] == Triangle_halfedges::none) continue;
+      fan.clear();
+      HE.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
+      const std::array<double, 2> u0 = S.corner_transition[fan[0]].inverse()(S.corner_uv[fan[0]]);
+      rows.clear();
+      double reach = 0;
+      for(std::size_t h : fan)
+      {
+        const auto& p = S.corner_uv[Triangle_halfedges::next(h)];
+        const auto& q = S.corner_uv[Triangle_halfedges::prev(h)];
+        // A(x) = ½ p × q + ½ x0 (p1 − q1) + ½ x1 (q0 − p0), with x = R^r u + τ
+        const std::array<double, 2> gx{0.5 * (p[1] - q[1]), 0.5 * (q[0] - p[0])};
+        const Chart_transition& T = S.corner_transition[h];
+        const std::array<double, 2> g = Chart_transition::rotate(-T.r, gx);
+        rows.push_back({g[0], g[1], 0.5 * (p[0] * q[1] - p[1] * q[0]) + gx[0] * T.t[0] + gx[1] * T.t[1]});
+        const auto& x = S.corner_uv[h];
+        reach += std::hypot(p[0] - x[0], p[1] - x[1]);
+      }
+      reach /= static_cast<double>(fan.size());
+      const double lo0 = u0[0] - reach, hi0 = u0[0] + reach, lo1 = u0[1] - reach, hi1 = u0[1] + reach;
+      auto area = [&](const std::array<double, 3>& r, const std::array<double, 2>& u) { return r[0] * u[0] + r[1] * u[1] + r[2]; };
+      auto in_box = [&](const std::array<double, 2>& u) {
+        return u[0] >= lo0 - 1e-12 && u[0] <= hi0 + 1e-12 && u[1] >= lo1 - 1e-12 && u[1] <= hi1 + 1e-12;
+      };
+      // candidates: box corners, lines L_i (given as a·u = b) against box sides and each other
+      auto search = [&](const std::vector<std::array<double, 3>>& lines, auto objective) {
+        std::array<double, 2> best_u = u0;
+        double best = objective(u0);
+        auto consider = [&](const std::array<double, 2>& u) {
+          if(!in_box(u)) return;
+          const double f = objective(u);
+          if(f > best) { best = f; best_u = u; }
+        };
+        for(double x : {lo0, hi0})
+          for(double y : {lo1, hi1}) consider({x, y});
+        for(std::size_t i = 0; i < lines.size(); ++i)
+        {
+          const double a = lines[i][0], b = lines[i][1], r = lines[i][2];
+          if(std::abs(b) > 1e-300) for(double x : {lo0, hi0}) consider({x, (r - a * x) / b});
+          if(std::abs(a) > 1e-300) for(double y : {lo1, hi1}) consider({(r - b * y) / a, y});
+          for(std::size_t j = i + 1; j < lines.size(); ++j)
+          {
+            const double a2 = lines[j][0], b2 = lines[j][1], r2 = lines[j][2];
+            const double det = a * b2 - b * a2;
+            if(std::abs(det) > 1e-300) consider({(r * b2 - b * r2) / det, (a * r2 - r * a2) / det});
+          }
+        }
+        return std::make_pair(best_u, best);
+      };
+      // max-min: optima where two areas are equal (A_i = A_j) and a third or a box side binds
+      std::vector<std::array<double, 3>> lines;
+      for(std::size_t i = 0; i < rows.size(); ++i)
+        for(std::size_t j = i + 1; j < rows.size(); ++j)
+          lines.push_back({rows[i][0] - rows[j][0], rows[i][1] - rows[j][1], rows[j][2] - rows[i][2]});
+      auto min_area = [&](const std::array<double, 2>& u) {
+        double m = std::numeric_limits<double>::infinity();
+        for(const auto& r : rows) m = (std::min)(m, area(r, u));
+        return m;
+      };
+      auto [u, m] = search(lines, min_area);
+      if(!(m > 0))
+      {
+        lines.clear();
+        for(const auto& r : rows) lines.push_back({r[0], r[1], -r[2]});   // A_i = 0
+        auto unfolded = [&](const std::array<double, 2>& x) {
+          double sum = 0;
+          for(const auto& r : rows) sum += (std::min)(0., area(r, x));
+          return sum;
+        };
+        u = search(lines, unfolded).first;
+      }
+      if(u == u0) continue;
+      for(std::size_t h : fan) S.corner_uv[h] = S.corner_transition[h](u);
+      S.uv[v] = u;
+    }
+    std::size_t now = 0;
+    for(std::size_t t = 0; t < F; ++t) now += folded(t);
+    if(now >= folds) { if(now > folds) S = best_state; break; }
+    folds = now;
+  }
+  return folds;
 }
 
 } // namespace internal
@@ -550,15 +669,16 @@ inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry&
 
 /// The seamless parameterization over a quasi-dual atlas (closed mesh): every vertex free but
 /// the nodes, fixed at their corners; `home_patch` holds quads of the atlas.
-/// With `pin_node_rings`, the neighbours of every node are fixed on the node's cone map (see
-/// internal::pin_node_rings): without it, where separatrices merge before their extremum the
-/// harmonic map may wrap the node's ring once too few times and fold the faces around it.
+/// Folds of the harmonic map are then untangled (internal::untangle). With `place_node_rings`,
+/// the neighbours of a node still folded at are first put on the node's cone map (see
+/// internal::pin_node_rings): where separatrices merge before their extremum the harmonic map
+/// may wind around the node once too few times, which no local move repairs.
 /// \throws Invalid_input if the atlas is not valid.
 /// \throws Quadrangulation_failure if the transitions do not close up around a vertex that is
 ///   not a node (an inconsistent atlas).
 template <class NamedParameters = parameters::Default_named_parameters>
 Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry,
-                                                            bool pin_node_rings = true,
+                                                            bool place_node_rings = true,
                                                             const NamedParameters& np = parameters::default_values())
 {
   const auto clock_start = std::chrono::steady_clock::now();
@@ -590,33 +710,37 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
                                     [&](std::size_t h) { return atlas.node_uv(h); }, [](std::size_t) { return false; }, S, np);
   };
   solve();
-  if(pin_node_rings && S.flipped_faces > 0)
+  auto untangle = [&]() {
+    if(S.flipped_faces > 0)
+      S.flipped_faces = internal::untangle(C, HE, dofs, [&](std::size_t v) { return atlas.is_node(v); }, S);
+  };
+  untangle();
+  if(place_node_rings && S.flipped_faces > 0)
   {
-    // nodes the map winds around the wrong number of times, or with a fold at them
-    std::vector<int> valence(atlas.number_of_nodes(), 0);
-    for(std::size_t k = 0; k < atlas.number_of_quads(); ++k)
-      for(std::size_t c : atlas.quad(k).corners) ++valence[c];
+    // nodes still folded at: the map winds around them the wrong number of times, which no
+    // local move repairs; their rings go onto the cone map, then the untangling runs again
     std::vector<unsigned char> bad(atlas.number_of_nodes(), 0);
     std::size_t bad_count = 0;
     for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
     {
-      double winding = 0;
-      bool folded = false;
-      HE.for_each_incoming(atlas.node(n).vertex, [&](std::size_t h) {
-        const auto& p = S.corner_uv[h];
-        const auto& a = S.corner_uv[Triangle_halfedges::next(h)];
-        const auto& b = S.corner_uv[Triangle_halfedges::prev(h)];
-        winding += std::atan2((a[0] - p[0]) * (b[1] - p[1]) - (a[1] - p[1]) * (b[0] - p[0]),
-                              (a[0] - p[0]) * (b[0] - p[0]) + (a[1] - p[1]) * (b[1] - p[1]));
-        folded = folded || !(S.signed_area(h / 3) > 0);
-      });
-      bad[n] = folded || std::abs(winding - valence[n] * 0.5 * CGAL_PI) > 0.25 * CGAL_PI;
+      HE.for_each_incoming(atlas.node(n).vertex, [&](std::size_t h) { bad[n] = bad[n] || !(S.signed_area(h / 3) > 0); });
       bad_count += bad[n];
     }
     if(bad_count > 0)
     {
-      internal::pin_node_rings(atlas, geometry, S, bad, dofs);
-      solve();
+      const Seamless_parameterization before = S;   // kept if the placement does not help
+      std::vector<internal::Vertex_dofs> placed(dofs);
+      internal::pin_node_rings(atlas, geometry, S, bad, placed);
+      for(std::size_t v = 0; v < V; ++v)
+      {
+        if(placed[v].count == dofs[v].count || atlas.is_node(v)) continue;
+        S.uv[v] = placed[v].a;
+        HE.for_each_incoming(v, [&](std::size_t h) { S.corner_uv[h] = S.corner_transition[h](placed[v].a); });
+      }
+      S.flipped_faces = 0;
+      for(std::size_t t = 0; t < F; ++t) S.flipped_faces += !(S.signed_area(t) > 0);
+      untangle();
+      if(S.flipped_faces > before.flipped_faces) S = before;
     }
   }
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
