@@ -198,7 +198,10 @@ int main(int argc, char** argv)
       if(atlas.is_valid())
       {
         const SQ::Seamless_parameterization S = SQ::compute_seamless_parameterization(atlas, G);
-        const SQ::Quad_soup soup = SQ::extract_quad_soup(atlas, S, G);
+        SQ::Quad_soup soup = SQ::extract_quad_soup(atlas, S, G);
+        const auto t_relax = std::chrono::steady_clock::now();
+        SQ::relax_quad_soup(soup, atlas.complex(), G, 3);
+        std::cout << ",\"seconds_relaxation\":" << seconds_since(t_relax);
         std::cout << ",\"unknowns\":" << S.unknowns << ",\"flipped_faces\":" << S.flipped_faces << ",\"weights\":" << int(S.weights)
                   << ",\"seconds_parameterization\":" << S.seconds << ",\"seconds_extraction\":" << soup.seconds
                   << ",\"unlocated_samples\":" << soup.unlocated_samples;

@@ -15,6 +15,10 @@
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/boost/graph/named_params_helper.h>
@@ -300,16 +304,71 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
   };
 
   const internal::Triangle_complex& C = atlas.complex();
+  const Triangle_halfedges& HE = atlas.halfedges();
+  const std::size_t F = C.number_of_faces();
+  // Each face's quad: the one whose square holds its centroid. Faces whose centroid lies in
+  // their own chart's square are known; the others are reached from a known neighbour by the
+  // short walk between the two centroids (a walk from far away could pass a node on the wrong
+  // side), breadth first.
+  auto centroid_of = [&](std::size_t t, const Chart_transition& T) {
+    std::array<double, 2> c{0., 0.};
+    for(int i = 0; i < 3; ++i)
+    {
+      const auto x = T(uv.corner_uv[3 * t + i]);
+      c[0] += x[0] / 3;
+      c[1] += x[1] / 3;
+    }
+    return c;
+  };
+  std::vector<std::size_t> face_chart(F, none), queue;
+  std::vector<Chart_transition> to_chart(F);   // chart of face_quad(t) → chart face_chart[t]
+  auto inside = [&](const std::array<double, 2>& c) { return c[0] >= 0 && c[0] <= d && c[1] >= 0 && c[1] <= d; };
+  for(std::size_t t = 0; t < F; ++t)
+    if(inside(centroid_of(t, Chart_transition()))) { face_chart[t] = atlas.face_quad(t); queue.push_back(t); }
+  for(std::size_t pass = 0; pass < 2; ++pass)
+  {
+    for(std::size_t head = 0; head < queue.size(); ++head)
+    {
+      const std::size_t t = queue[head];
+      const std::array<double, 2> ct = centroid_of(t, to_chart[t]);
+      for(std::size_t k = 0; k < 3; ++k)
+      {
+        const std::size_t o = HE.opposite[3 * t + k];
+        if(o == none || face_chart[o / 3] != none) continue;
+        const std::size_t u = o / 3;
+        Chart_transition T = to_chart[t] * atlas.transition_into(3 * t + k);   // chart of u → t's quad
+        std::size_t q = face_chart[t];
+        std::array<double, 2> cu = centroid_of(u, T);
+        Chart_transition M;
+        if(!walk(q, ct, cu, M)) continue;
+        face_chart[u] = q;
+        to_chart[u] = M * T;
+        queue.push_back(u);
+      }
+    }
+    // faces no search reached (none known around them): from their own quad's centre
+    if(pass == 0)
+      for(std::size_t t = 0; t < F; ++t)
+      {
+        if(face_chart[t] != none) continue;
+        std::size_t q = atlas.face_quad(t);
+        std::array<double, 2> c = centroid_of(t, Chart_transition());
+        Chart_transition M;
+        if(!walk(q, {0.5 * d, 0.5 * d}, c, M)) continue;
+        face_chart[t] = q;
+        to_chart[t] = M;
+        queue.push_back(t);
+      }
+  }
   std::vector<double> score(next, -std::numeric_limits<double>::infinity());
   S.points.assign(next, {0., 0., 0.});
-  for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+  for(std::size_t t = 0; t < F; ++t)
   {
+    if(face_chart[t] == none) continue;
     std::array<std::array<double, 2>, 3> a{uv.corner_uv[3 * t], uv.corner_uv[3 * t + 1], uv.corner_uv[3 * t + 2]};
-    std::size_t k = atlas.face_quad(t);
-    std::array<double, 2> centroid{(a[0][0] + a[1][0] + a[2][0]) / 3, (a[0][1] + a[1][1] + a[2][1]) / 3};
-    Chart_transition T;
-    if(!walk(k, {0.5 * d, 0.5 * d}, centroid, T)) continue;
-    for(auto& x : a) x = T(x);
+    const std::size_t k = face_chart[t];
+    for(auto& x : a) x = to_chart[t](x);
+    const std::array<double, 2> centroid{(a[0][0] + a[1][0] + a[2][0]) / 3, (a[0][1] + a[1][1] + a[2][1]) / 3};
     const double lo_u = (std::min)({a[0][0], a[1][0], a[2][0]}), hi_u = (std::max)({a[0][0], a[1][0], a[2][0]});
     const double lo_v = (std::min)({a[0][1], a[1][1], a[2][1]}), hi_v = (std::max)({a[0][1], a[1][1], a[2][1]});
     if(!(hi_u - lo_u < 4. * d + 4) || !(hi_v - lo_v < 4. * d + 4)) continue;   // a wild triangle: leave it
@@ -370,6 +429,83 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
   }
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;
+}
+
+/// Relaxes an extracted soup on the input surface: `iterations` rounds in which every point
+/// moves half-way to the mean of its quad-edge neighbours within its tangent plane and then
+/// back onto the closest point of the input triangles (`geometry.point` over `complex`), unless
+/// that lowers the smallest scaled Jacobian of its quads below min(its value, ½). Why:
+/// the grid of a fold-free parameterization can still give a quad with a reflex corner where
+/// the map is strongly sheared, mostly at the nodes; relaxing evens the quads out. The
+/// connectivity is untouched; the points stay on the input surface.
+inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                            int iterations = 3)
+{
+  if(geometry.point.empty() || soup.points.empty() || iterations <= 0) return;
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  typedef K::Point_3 P;
+  typedef K::Vector_3 Vec;
+  typedef std::vector<K::Triangle_3>::const_iterator Iterator;
+  typedef CGAL::AABB_triangle_primitive<K, Iterator> Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>> Tree;
+  std::vector<K::Triangle_3> triangles;
+  triangles.reserve(complex.number_of_faces());
+  auto point = [&](std::size_t v) { const auto& x = geometry.point[v]; return P(x[0], x[1], x[2]); };
+  for(const auto& f : complex.face_vertices) triangles.emplace_back(point(f[0]), point(f[1]), point(f[2]));
+  Tree tree(triangles.begin(), triangles.end());
+  tree.accelerate_distance_queries();
+  std::vector<std::vector<std::size_t>> neighbours(soup.points.size());
+  for(const auto& q : soup.quads)
+    for(int a = 0; a < 4; ++a)
+    {
+      neighbours[q[a]].push_back(q[(a + 1) % 4]);
+      neighbours[q[(a + 1) % 4]].push_back(q[a]);
+    }
+  for(auto& n : neighbours)
+  {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  std::vector<std::vector<std::size_t>> quads_at(soup.points.size());
+  for(std::size_t k = 0; k < soup.quads.size(); ++k)
+    for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  // the smallest scaled Jacobian of the quads at point i (corners against the quad's normal)
+  auto worst_jacobian = [&](std::size_t i) {
+    double worst = 1;
+    for(std::size_t k : quads_at[i])
+    {
+      const auto& q = soup.quads[k];
+      const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
+      for(int c = 0; c < 4; ++c)
+      {
+        const Vec a = at(q[(c + 1) % 4]) - at(q[c]), b = at(q[(c + 3) % 4]) - at(q[c]);
+        const double len = std::sqrt(a.squared_length() * b.squared_length() * n.squared_length());
+        worst = (std::min)(worst, len > 0 ? CGAL::cross_product(a, b) * n / len : -1.);
+      }
+    }
+    return worst;
+  };
+  for(int it = 0; it < iterations; ++it)
+    for(std::size_t i = 0; i < soup.points.size(); ++i)
+    {
+      if(neighbours[i].empty()) continue;
+      const P p = at(i);
+      const auto hit = tree.closest_point_and_primitive(p);
+      Vec n = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
+      const double nn = std::sqrt(n.squared_length());
+      if(!(nn > 0)) continue;
+      n = n / nn;
+      Vec mean(0, 0, 0);
+      for(std::size_t j : neighbours[i]) mean = mean + (at(j) - p);
+      mean = mean / static_cast<double>(neighbours[i].size());
+      const P target = tree.closest_point(p + 0.5 * (mean - (mean * n) * n));
+      // a move that makes a quad at the point worse is not taken
+      const double before = worst_jacobian(i);
+      const std::array<double, 3> old = soup.points[i];
+      soup.points[i] = {target.x(), target.y(), target.z()};
+      if(worst_jacobian(i) < (std::min)(before, 0.5)) soup.points[i] = old;
+    }
 }
 
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
