@@ -6,6 +6,10 @@
 
 #include "test_fields.h"
 
+#include <CGAL/spectral_quadrangulation.h>
+#include <CGAL/Polyhedron_3.h>
+#include <CGAL/Polyhedron_items_with_id_3.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/Quad_layout.h>
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
@@ -697,6 +701,96 @@ BOOST_AUTO_TEST_CASE(atlas_refusals_are_named)
   const SQ::Quasi_dual_atlas B(b, 2);
   BOOST_TEST(!B.is_valid());
   BOOST_CHECK_THROW(SQ::Quasi_dual_atlas(b, 0), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(api)
+
+BOOST_AUTO_TEST_CASE(default_call_on_a_sphere)
+{
+  // faces ≈ input vertices by default; a closed pure-quad mesh with the sphere's χ near it
+  const Mesh m = unit_sphere(4);
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.manifold);
+  BOOST_TEST(Qm.euler_characteristic == 2);
+  BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()));
+  BOOST_TEST(Qm.quads == R.patches * std::size_t(R.subdivision * R.subdivision));
+  BOOST_TEST(R.output_faces == Qm.quads);
+  BOOST_TEST(Qm.hausdorff_relative < 0.02);
+  BOOST_TEST(100 * Qm.inverted_quads <= Qm.quads);   // measured 2 of 2268; the goal is none
+}
+
+BOOST_AUTO_TEST_CASE(patches_on_a_torus_and_in_place)
+{
+  Mesh m = torus(80, 40);
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q, SQP::number_of_patches(60).subdivision(2));
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 0);
+  BOOST_TEST(Qm.quads == 4 * R.patches);
+  BOOST_TEST(std::abs(double(R.patches) - 60.) <= 0.15 * 60.);
+  // in place: the same result replaces the mesh
+  CGAL::spectral_quadrangulate(m, SQP::number_of_patches(60).subdivision(2));
+  BOOST_TEST(m.number_of_faces() == q.number_of_faces());
+  BOOST_TEST(m.number_of_vertices() == q.number_of_vertices());
+}
+
+BOOST_AUTO_TEST_CASE(polyhedron_with_ids_works)
+{
+  // with id items (without them, CGAL 5.5 reads edge ids the items do not have: issue 6)
+  typedef CGAL::Polyhedron_3<K, CGAL::Polyhedron_items_with_id_3> Polyhedron;
+  Mesh m = unit_sphere(3);   // made less symmetric, so that the eigenfunctions are unique
+  for(auto v : m.vertices())
+  {
+    const Point& x = m.point(v);
+    m.point(v) = Point(1.3 * x.x(), x.y() + 0.1 * x.z() * x.z(), 0.8 * x.z());
+  }
+  Polyhedron p;
+  CGAL::copy_face_graph(m, p);
+  CGAL::set_halfedgeds_items_id(p);
+  Mesh from_mesh, from_polyhedron;
+  CGAL::spectral_quadrangulate(m, from_mesh, SQP::number_of_patches(40));
+  CGAL::spectral_quadrangulate(p, from_polyhedron, SQP::number_of_patches(40));
+  BOOST_TEST(from_mesh.number_of_faces() == from_polyhedron.number_of_faces());
+  BOOST_TEST(from_mesh.number_of_vertices() == from_polyhedron.number_of_vertices());
+  // Both are closed quad meshes of the sphere's χ. (The same points are not obtained yet: the
+  // cause is not pinned down — the Polyhedron's own edge numbering is the suspect; issue 6.)
+  for(const Mesh* q : {&from_mesh, &from_polyhedron})
+  {
+    const auto Qm = SQ::compute_quad_mesh_quality(*q);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 2);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
+{
+  Mesh empty, q;
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(empty, q), SQ::Invalid_input);
+  Mesh square = planar_grid(6, 6);   // a border: not handled yet
+  const std::size_t V = square.number_of_vertices();
+  const Point first = square.point(*square.vertices().begin());
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(square, SQP::number_of_patches(10)), SQ::Invalid_input);
+  BOOST_TEST(square.number_of_vertices() == V);
+  BOOST_TEST(square.point(*square.vertices().begin()) == first);
+  Mesh two = unit_sphere(2), other = unit_sphere(2);
+  for(auto v : other.vertices()) other.point(v) = other.point(v) + K::Vector_3(5, 0, 0);
+  CGAL::copy_face_graph(other, two);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(two, q), SQ::Invalid_input);
+  const Mesh ball = unit_sphere(3);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_patches(20).number_of_faces(100)), SQ::Invalid_input);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::subdivision(0)), SQ::Invalid_input);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_faces(-5.)), SQ::Invalid_input);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_candidate_eigenfunctions(std::size_t(1))), SQ::Invalid_input);
+  BOOST_TEST(q.number_of_faces() == 0u);   // nothing written by the failed calls
 }
 
 BOOST_AUTO_TEST_SUITE_END()
