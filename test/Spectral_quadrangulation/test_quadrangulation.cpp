@@ -742,9 +742,9 @@ BOOST_AUTO_TEST_CASE(patches_on_a_torus_and_in_place)
   BOOST_TEST(m.number_of_vertices() == q.number_of_vertices());
 }
 
-BOOST_AUTO_TEST_CASE(polyhedron_with_ids_works)
+BOOST_AUTO_TEST_CASE(polyhedron_works)
 {
-  // with id items (without them, CGAL 5.5 reads edge ids the items do not have: issue 6)
+  // with id items
   typedef CGAL::Polyhedron_3<K, CGAL::Polyhedron_items_with_id_3> Polyhedron;
   Mesh m = unit_sphere(3);   // made less symmetric, so that the eigenfunctions are unique
   for(auto v : m.vertices())
@@ -762,7 +762,12 @@ BOOST_AUTO_TEST_CASE(polyhedron_with_ids_works)
   BOOST_TEST(from_mesh.number_of_vertices() == from_polyhedron.number_of_vertices());
   // Both are closed quad meshes of the sphere's χ. (The same points are not obtained yet: the
   // cause is not pinned down — the Polyhedron's own edge numbering is the suspect; issue 6.)
-  for(const Mesh* q : {&from_mesh, &from_polyhedron})
+  // and with the default items (no ids: the package numbers the edges itself)
+  CGAL::Polyhedron_3<K> plain;
+  CGAL::copy_face_graph(m, plain);
+  Mesh from_plain;
+  CGAL::spectral_quadrangulate(plain, from_plain, SQP::number_of_patches(40));
+  for(const Mesh* q : {&from_mesh, &from_polyhedron, &from_plain})
   {
     const auto Qm = SQ::compute_quad_mesh_quality(*q);
     BOOST_TEST(Qm.faces == Qm.quads);

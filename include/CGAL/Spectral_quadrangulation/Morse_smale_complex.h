@@ -145,7 +145,7 @@ public:
     internal::Stopwatch clock;
     classify();
     timings_.classification = clock.lap();
-    complex_ = internal::make_triangle_complex(tm, vim, CGAL::get_initialized_edge_index_map(tm, np),
+    complex_ = internal::make_triangle_complex(tm, vim, internal::edge_index_map_of(tm, np),
                                                CGAL::get_initialized_face_index_map(tm, np));
     std::vector<std::size_t> by_order(static_cast<std::size_t>(f.size()));
     std::iota(by_order.begin(), by_order.end(), std::size_t(0));

@@ -21,6 +21,7 @@
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/Solver_traits.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/internal/check_input.h>
 #include <CGAL/Spectral_quadrangulation/internal/Vertex_umbrellas.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 
@@ -66,7 +67,7 @@ Layout_geometry make_layout_geometry(const TriangleMesh& tm, const NamedParamete
   using parameters::choose_parameter;
   using parameters::get_parameter;
   const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
-  const auto eim = CGAL::get_initialized_edge_index_map(tm, np);
+  const auto eim = internal::edge_index_map_of(tm, np);
   const auto fim = CGAL::get_initialized_face_index_map(tm, np);
   const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point), get_const_property_map(vertex_point, tm));
   Layout_geometry G;

@@ -11,9 +11,14 @@
 
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
+#include <CGAL/boost/graph/named_params_helper.h>
+#include <CGAL/Spectral_quadrangulation/parameters.h>
 #include <CGAL/number_utils.h>
 
 #include <algorithm>
+#include <map>
+#include <memory>
+#include <type_traits>
 #include <cmath>
 #include <sstream>
 #include <string>
@@ -146,6 +151,47 @@ void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, cons
                           std::to_string(get(vim, target(h, tm))) + ", " +
                           std::to_string(get(vim, target(next(h, tm), tm))) + ") has zero area");
   }
+}
+
+// An edge index map for `tm`: the caller's `edge_index_map`, else CGAL's default, except for
+// halfedge data structures whose items have no ids (Polyhedron_3 with its default items), where
+// CGAL 5.5's default edge index reads ids the items do not have: there, an associative map
+// numbered in `edges(tm)` order.
+template <class TM, class = void>
+struct has_handle_halfedges : std::false_type {};
+template <class TM>
+struct has_handle_halfedges<TM, std::void_t<decltype(std::declval<typename boost::graph_traits<TM>::halfedge_descriptor>()->opposite())>>
+  : std::true_type {};
+template <class TM, class = void>
+struct has_halfedge_ids : std::false_type {};
+template <class TM>
+struct has_halfedge_ids<TM, std::void_t<decltype(std::declval<typename boost::graph_traits<TM>::halfedge_descriptor>()->id())>>
+  : std::true_type {};
+
+template <class TM>
+struct Numbered_edges
+{
+  typedef typename boost::graph_traits<TM>::edge_descriptor key_type;
+  typedef std::size_t value_type;
+  typedef std::size_t reference;
+  typedef boost::readable_property_map_tag category;
+  std::shared_ptr<std::map<key_type, std::size_t>> index;
+  friend std::size_t get(const Numbered_edges& m, const key_type& e) { return m.index->at(e); }
+};
+
+template <class TM, class NamedParameters>
+auto edge_index_map_of(const TM& tm, const NamedParameters& np)
+{
+  if constexpr(has_handle_halfedges<TM>::value && !has_halfedge_ids<TM>::value &&
+               parameters::is_default_parameter<NamedParameters, internal_np::edge_index_t>::value)
+  {
+    Numbered_edges<TM> m{std::make_shared<std::map<typename boost::graph_traits<TM>::edge_descriptor, std::size_t>>()};
+    std::size_t i = 0;
+    for(auto e : edges(tm)) (*m.index)[e] = i++;
+    return m;
+  }
+  else
+    return CGAL::get_initialized_edge_index_map(tm, np);
 }
 
 } // namespace internal
