@@ -7,3 +7,11 @@ endif()
 
 add_executable(mesh_spectrum mesh_spectrum.cpp)
 target_link_libraries(mesh_spectrum PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
+
+add_executable(quadrangulate quadrangulate.cpp)
+target_link_libraries(quadrangulate PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
+if(BUILD_TESTING)
+  # the README's first command: the default run on CGAL's elephant must succeed (exit status 0)
+  add_test(NAME example_quadrangulate COMMAND quadrangulate WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(example_quadrangulate PROPERTIES LABELS "unit")
+endif()

@@ -767,6 +767,18 @@ BOOST_AUTO_TEST_CASE(polyhedron_works)
   CGAL::copy_face_graph(m, plain);
   Mesh from_plain;
   CGAL::spectral_quadrangulate(plain, from_plain, SQP::number_of_patches(40));
+  // the same points, whatever their order: each point of one has one of the other at ≤ 1e-9
+  auto gap = [](const Mesh& a, const Mesh& b) {
+    double worst = 0;
+    for(const Point& p : a.points())
+    {
+      double nearest = std::numeric_limits<double>::infinity();
+      for(const Point& q : b.points()) nearest = (std::min)(nearest, CGAL::squared_distance(p, q));
+      worst = (std::max)(worst, std::sqrt(nearest));
+    }
+    return worst;
+  };
+  BOOST_TEST_MESSAGE("Surface_mesh / Polyhedron point gaps: " << gap(from_mesh, from_polyhedron) << ", " << gap(from_mesh, from_plain));
   for(const Mesh* q : {&from_mesh, &from_polyhedron, &from_plain})
   {
     const auto Qm = SQ::compute_quad_mesh_quality(*q);

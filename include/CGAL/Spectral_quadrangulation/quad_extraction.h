@@ -28,6 +28,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -486,8 +487,13 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
     }
     return worst;
   };
+  // points visited in the order of their first positions, not of their numbering, so that the
+  // result does not depend on how the layout numbered its quads
+  std::vector<std::size_t> order(soup.points.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return soup.points[a] < soup.points[b]; });
   for(int it = 0; it < iterations; ++it)
-    for(std::size_t i = 0; i < soup.points.size(); ++i)
+    for(std::size_t i : order)
     {
       if(neighbours[i].empty()) continue;
       const P p = at(i);

@@ -1,0 +1,73 @@
+// Quadrangulates a closed triangle mesh (default: CGAL's elephant) with the package's defaults
+// and writes the quads next to it as <stem>_quad.off, with a line of figures on stdout.
+// A first version of issue 7's tool: options other than the size are still to come.
+//
+// usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]
+// exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+
+#include <CGAL/spectral_quadrangulation.h>
+#include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+typedef CGAL::Surface_mesh<K::Point_3> Mesh;
+namespace SQ = CGAL::Spectral_quadrangulation;
+namespace SQP = CGAL::Spectral_quadrangulation::parameters;
+
+int main(int argc, char** argv)
+{
+  std::vector<std::string> files;
+  double faces = 0, patches = 0;
+  int d = 3;
+  for(int a = 1; a < argc; ++a)
+  {
+    const std::string arg = argv[a];
+    auto value = [&]() -> double {
+      if(a + 1 >= argc) { std::cerr << "quadrangulate: " << arg << " needs a value\n"; std::exit(64); }
+      try { return std::stod(argv[++a]); }
+      catch(const std::exception&) { std::cerr << "quadrangulate: " << arg << " needs a number\n"; std::exit(64); }
+    };
+    if(arg == "--faces") faces = value();
+    else if(arg == "--patches") patches = value();
+    else if(arg == "--subdivision") d = static_cast<int>(value());
+    else if(arg == "--help") { std::cout << "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]\n"; return 0; }
+    else if(!arg.empty() && arg[0] == '-') { std::cerr << "quadrangulate: unknown option " << arg << "\n"; return 64; }
+    else files.push_back(arg);
+  }
+  if(files.size() > 2 || (faces > 0 && patches > 0)) { std::cerr << "quadrangulate: bad usage (see --help)\n"; return 64; }
+  const std::string input = files.empty() ? CGAL::data_file_path("meshes/elephant.off") : files[0];
+  std::string output = files.size() > 1 ? files[1] : input.substr(0, input.find_last_of('.')) + "_quad.off";
+  if(files.empty()) output = "elephant_quad.off";
+  Mesh mesh, quads;
+  if(!CGAL::IO::read_polygon_mesh(input, mesh))
+  {
+    std::cerr << "quadrangulate: cannot read a polygon mesh from " << input << "\n";
+    return 1;
+  }
+  try
+  {
+    SQ::Quadrangulation_report R;
+    if(patches > 0) R = CGAL::spectral_quadrangulate(mesh, quads, SQP::number_of_patches(patches).subdivision(d));
+    else if(faces > 0) R = CGAL::spectral_quadrangulate(mesh, quads, SQP::number_of_faces(faces).subdivision(d));
+    else R = CGAL::spectral_quadrangulate(mesh, quads, SQP::subdivision(d));
+    const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
+    if(!CGAL::IO::write_polygon_mesh(output, quads, CGAL::parameters::stream_precision(17)))
+    {
+      std::cerr << "quadrangulate: cannot write " << output << "\n";
+      return 1;
+    }
+    std::cout << input << ": " << R.input_vertices << " vertices → " << output << ": " << Q.quads << " quads, "
+              << Q.irregular_interior << " irregular vertices, χ " << Q.euler_characteristic << (Q.closed ? ", closed" : "")
+              << ", " << Q.inverted_quads << " inverted, angle deviation " << Q.angle_deviation_mean << "°, Hausdorff "
+              << 100 * Q.hausdorff_relative << " % of the diagonal; " << R.seconds_total << " s\n";
+    return 0;
+  }
+  catch(const SQ::Invalid_input& e) { std::cerr << "quadrangulate: invalid input: " << e.what() << "\n"; return 1; }
+  catch(const SQ::Quadrangulation_failure& e) { std::cerr << "quadrangulate: failed: " << e.what() << "\n"; return 2; }
+}
