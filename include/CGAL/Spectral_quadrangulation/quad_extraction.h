@@ -505,12 +505,32 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       Vec mean(0, 0, 0);
       for(std::size_t j : neighbours[i]) mean = mean + (at(j) - p);
       mean = mean / static_cast<double>(neighbours[i].size());
-      const P target = tree.closest_point(p + 0.5 * (mean - (mean * n) * n));
-      // a move that makes a quad at the point worse is not taken
+      const Vec tangent = mean - (mean * n) * n;
       const double before = worst_jacobian(i);
       const std::array<double, 3> old = soup.points[i];
-      soup.points[i] = {target.x(), target.y(), target.z()};
-      if(worst_jacobian(i) < (std::min)(before, 0.5)) soup.points[i] = old;
+      // half-way to the neighbours' mean; where a quad at the point is inverted, also the whole
+      // way, a quarter, and the mean of the quads' centres, whichever leaves the best quads
+      std::vector<P> tries{tree.closest_point(p + 0.5 * tangent)};
+      if(before <= 0)
+      {
+        tries.push_back(tree.closest_point(p + tangent));
+        tries.push_back(tree.closest_point(p + 0.25 * tangent));
+        Vec centres(0, 0, 0);
+        for(std::size_t k : quads_at[i])
+          for(std::size_t v : soup.quads[k]) centres = centres + 0.25 * (at(v) - p);
+        centres = centres / static_cast<double>(quads_at[i].size());
+        tries.push_back(tree.closest_point(p + (centres - (centres * n) * n)));
+      }
+      double best = -std::numeric_limits<double>::infinity();
+      std::array<double, 3> chosen = old;
+      for(const P& x : tries)
+      {
+        soup.points[i] = {x.x(), x.y(), x.z()};
+        const double w = worst_jacobian(i);
+        if(w > best) { best = w; chosen = soup.points[i]; }
+      }
+      // a move that makes a quad at the point worse is not taken
+      soup.points[i] = best < (std::min)(before, 0.5) ? old : chosen;
     }
 }
 
