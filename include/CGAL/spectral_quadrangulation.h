@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 
@@ -175,7 +176,7 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   Eigen_band band;
   std::size_t best = 0;
   double best_score = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd best_field;
+  std::optional<Quasi_dual_atlas> chosen;
   for(int attempt = 0; attempt < 3; ++attempt)
   {
     t = Clock::now();
@@ -203,7 +204,7 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
       {
         best_score = score;
         best = c;
-        best_field = f;
+        chosen = atlas;
         R.e_square = e;
         R.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
       }
@@ -212,14 +213,12 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
     if(best_score < 1e6 || !(nearest_count > 0)) break;
     sigma *= patches / nearest_count;
   }
-  if(best_field.size() == 0)
+  if(!chosen)
     throw Quadrangulation_failure("no candidate eigenfunction gives a valid quasi-dual layout (" + std::to_string(R.candidates) +
                                   " tried)");
   t = Clock::now();
   R.candidate = best;
-  Morse_smale_complex<TriangleMesh> msc(tm, best_field, np_in);
-  internal::simplify_to(msc, target_saddles);
-  const Quasi_dual_atlas atlas(msc, d);
+  const Quasi_dual_atlas& atlas = *chosen;
   R.patches = atlas.number_of_quads();
   R.nodes = atlas.number_of_nodes();
   {

@@ -575,16 +575,18 @@ Seamless_parameterization compute_seamless_parameterization(const Quad_layout& l
 
 namespace internal {
 
-// The neighbours of every node of a quasi-dual atlas, fixed on the node's cone map: a node met
+// The neighbours of the nodes `which` of a quasi-dual atlas, put on the node's cone map: a node met
 // by n quad corners spans n·90° in the charts, so neighbour y_i goes at the angle its geometric
 // angle around the node takes once scaled by n·90° / (angle sum), and at its distance times the
 // chart units per length (d over the mean quad side). The angles start from a flag of the
 // node's first face, placed at the middle of its quadrant's half-corner. Why: when the
 // separatrices reaching an extremum merge before it, the faces around it lie in one cell only
 // and the transitions (rotations, known mod 360°) cannot say how many times the harmonic map
-// must wind around the node; fixing its ring makes the winding the layout's.
-inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry, const Seamless_parameterization& S,
-                           const std::vector<unsigned char>& which, std::vector<Vertex_dofs>& dofs)
+// must wind around the node; placing its ring so makes the winding the layout's. Nodes and
+// constrained vertices stay; a vertex next to two such nodes goes with the first.
+inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry,
+                             const std::vector<unsigned char>& which, const std::vector<Vertex_dofs>& dofs,
+                             Seamless_parameterization& S)
 {
   const Triangle_complex& C = atlas.complex();
   const Triangle_halfedges& HE = atlas.halfedges();
@@ -602,7 +604,8 @@ inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry&
   std::vector<int> valence(atlas.number_of_nodes(), 0);
   for(std::size_t k = 0; k < atlas.number_of_quads(); ++k)
     for(std::size_t c : atlas.quad(k).corners) ++valence[c];
-  std::vector<unsigned char> pinned(C.number_of_vertices(), 0);
+  std::vector<unsigned char> placed(C.number_of_vertices(), 0);
+  std::vector<std::pair<std::size_t, std::array<double, 2>>> moved;
   std::vector<std::size_t> fan;
   for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
   {
@@ -653,16 +656,20 @@ inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry&
       const std::size_t y = C.face_vertices[h / 3][y_corner % 3];
       const double phi = phi0 - scale * alpha;
       const double rho = units * geometry.edge_length[C.face_edges[h / 3][h % 3]];
-      if(!atlas.is_node(y) && !pinned[y])
+      if(!atlas.is_node(y) && !placed[y] && dofs[y].count == 2)
       {
         const std::array<double, 2> x0{p_m[0] + rho * std::cos(phi), p_m[1] + rho * std::sin(phi)};
-        dofs[y].count = 0;
-        dofs[y].a = S.corner_transition[y_corner].inverse()(T(x0));
-        pinned[y] = 1;
+        moved.push_back({y, S.corner_transition[y_corner].inverse()(T(x0))});
+        placed[y] = 1;
       }
       alpha += gamma[i];
       T = atlas.transition_into(HE.opposite[Triangle_halfedges::next(h)]) * T;
     }
+  }
+  for(const auto& [y, u] : moved)
+  {
+    S.uv[y] = u;
+    HE.for_each_incoming(y, [&](std::size_t h) { S.corner_uv[h] = S.corner_transition[h](u); });
   }
 }
 
@@ -672,7 +679,7 @@ inline void pin_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometry&
 /// the nodes, fixed at their corners; `home_patch` holds quads of the atlas.
 /// Folds of the harmonic map are then untangled (internal::untangle). With `place_node_rings`,
 /// the neighbours of a node still folded at are first put on the node's cone map (see
-/// internal::pin_node_rings): where separatrices merge before their extremum the harmonic map
+/// internal::place_node_rings): where separatrices merge before their extremum the harmonic map
 /// may wind around the node once too few times, which no local move repairs.
 /// \throws Invalid_input if the atlas is not valid.
 /// \throws Quadrangulation_failure if the transitions do not close up around a vertex that is
@@ -730,14 +737,7 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
     if(bad_count > 0)
     {
       const Seamless_parameterization before = S;   // kept if the placement does not help
-      std::vector<internal::Vertex_dofs> placed(dofs);
-      internal::pin_node_rings(atlas, geometry, S, bad, placed);
-      for(std::size_t v = 0; v < V; ++v)
-      {
-        if(placed[v].count == dofs[v].count || atlas.is_node(v)) continue;
-        S.uv[v] = placed[v].a;
-        HE.for_each_incoming(v, [&](std::size_t h) { S.corner_uv[h] = S.corner_transition[h](placed[v].a); });
-      }
+      internal::place_node_rings(atlas, geometry, bad, dofs, S);
       S.flipped_faces = 0;
       for(std::size_t t = 0; t < F; ++t) S.flipped_faces += !(S.signed_area(t) > 0);
       untangle();
