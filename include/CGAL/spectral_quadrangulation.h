@@ -28,8 +28,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstddef>
 #include <limits>
 #include <optional>
@@ -66,21 +64,21 @@ std::false_type named_parameters_test(...);
 template <class T>
 struct is_named_parameters : decltype(named_parameters_test(static_cast<const T*>(nullptr))) {};
 
-// Cancels down to about `target` saddles and removes the extrema of valence < 3; as the removal
-// takes saddles too, a complex left more than 10 % short is rebuilt from the field with the
+// The complex of f cancelled down to about `target` saddles, without extrema of valence < 3; as
+// the removal takes saddles too, a complex left more than 10 % short is built again with the
 // shortfall added to the target (twice at most).
-template <class TriangleMesh>
-void simplify_to(Morse_smale_complex<TriangleMesh>& msc, std::size_t target)
+template <class TriangleMesh, class NamedParameters>
+Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
+                                                     const NamedParameters& np)
 {
-  const Morse_smale_complex<TriangleMesh> raw = msc;
   std::size_t aim = target;
-  for(int round = 0; round < 3; ++round)
+  for(int round = 0;; ++round)
   {
+    Morse_smale_complex<TriangleMesh> msc(tm, f, np);
     msc.simplify(1.0, aim);
     msc.remove_low_valence_extrema(3);
-    if(10 * msc.saddles().size() >= 9 * target || round == 2) return;
+    if(10 * msc.saddles().size() >= 9 * target || round == 2) return msc;
     aim += target - msc.saddles().size();
-    msc = raw;
   }
 }
 
@@ -188,8 +186,7 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
     for(std::size_t c = 0; c < band.size(); ++c)
     {
       const Eigen::VectorXd f = band.vectors.col(static_cast<Eigen::Index>(c));
-      Morse_smale_complex<TriangleMesh> msc(tm, f, np_in);
-      internal::simplify_to(msc, target_saddles);
+      const Morse_smale_complex<TriangleMesh> msc = internal::simplified_complex(tm, f, target_saddles, np_in);
       const Quasi_dual_atlas atlas(msc, d);
       if(!atlas.is_valid()) continue;
       ++R.valid_candidates;
@@ -221,12 +218,7 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   const Quasi_dual_atlas& atlas = *chosen;
   R.patches = atlas.number_of_quads();
   R.nodes = atlas.number_of_nodes();
-  {
-    std::vector<int> valence(atlas.number_of_nodes(), 0);
-    for(std::size_t k = 0; k < atlas.number_of_quads(); ++k)
-      for(std::size_t c : atlas.quad(k).corners) ++valence[c];
-    for(int v : valence) R.irregular_nodes += v != 4;
-  }
+  for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n) R.irregular_nodes += atlas.node_valence(n) != 4;
   R.seconds_selection += internal::seconds_between(t, Clock::now());
 
   // parameterization, grid, relaxation

@@ -610,6 +610,7 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
     BOOST_TEST_REQUIRE(A.is_valid(), A.error());
     BOOST_TEST(A.number_of_quads() == 6u);
     BOOST_TEST(A.number_of_nodes() == 8u);
+    for(std::size_t n = 0; n < A.number_of_nodes(); ++n) BOOST_TEST(A.node_valence(n) == 3);
     const auto S = SQ::compute_seamless_parameterization(A, G);
     BOOST_TEST(S.flipped_faces == 0u);
     BOOST_TEST(atlas_seam_gap(A, S) < 1e-10);

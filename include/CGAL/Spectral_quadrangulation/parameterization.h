@@ -601,9 +601,6 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
   }
   const double quad_side = std::sqrt(area / static_cast<double>((std::max)(std::size_t(1), atlas.number_of_quads())));
   const double units = quad_side > 0 ? atlas.subdivision() / quad_side : 1.;
-  std::vector<int> valence(atlas.number_of_nodes(), 0);
-  for(std::size_t k = 0; k < atlas.number_of_quads(); ++k)
-    for(std::size_t c : atlas.quad(k).corners) ++valence[c];
   std::vector<unsigned char> placed(C.number_of_vertices(), 0);
   std::vector<std::pair<std::size_t, std::array<double, 2>>> moved;
   std::vector<std::size_t> fan;
@@ -621,7 +618,7 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
       total += gamma[i];
     }
     if(!(total > 0)) continue;
-    const double scale = valence[n] * 0.5 * CGAL_PI / total;
+    const double scale = atlas.node_valence(n) * 0.5 * CGAL_PI / total;
     // The offset: every flag at the node says where its quadrant's half-corner lies in its
     // chart (brought into the first face's chart); their circular mean against the scaled
     // geometric angles of the flags' middles.

@@ -78,6 +78,8 @@ public:
   const Quad& quad(std::size_t k) const { return quads_[k]; }
   std::size_t number_of_nodes() const { return nodes_.size(); }
   const Node& node(std::size_t n) const { return nodes_[n]; }
+  /// The number of quad corners at node n (4 for a regular node).
+  int node_valence(std::size_t n) const { return valence_[n]; }
   /// The node carried by vertex v, or `none`.
   std::size_t node_of(std::size_t v) const { return node_of_vertex_[v]; }
   bool is_node(std::size_t v) const { return node_of_vertex_[v] != none; }
@@ -124,12 +126,6 @@ private:
     return quads_[slot_quad(x)].from_neighbor[slot_side(x)];
   }
 
-  // An arc: 4k + q, from saddle k's centre to corner q of its quad; its path of vertices
-  // (descending, q odd) or faces (ascending, q even) from the saddle to the extremum.
-  struct Arc
-  {
-    std::vector<std::size_t> path;
-  };
 
   template <class TriangleMesh>
   void build(const Morse_smale_complex<TriangleMesh>& msc)
@@ -184,6 +180,9 @@ private:
       else if(cell_second[c] == none) cell_second[c] = s;
       else { error_ = "cell " + std::to_string(c) + " meets more than two saddle quadrants"; return; }
     }
+    valence_.assign(nodes_.size(), 0);
+    for(const Quad& Q : quads_)
+      for(std::size_t c : Q.corners) ++valence_[c];
     for(std::size_t c = 0; c < cell_first.size(); ++c)
     {
       if(cell_first[c] == none) continue;
@@ -201,7 +200,7 @@ private:
     }
 
     // arcs and the walls they make
-    arcs_.assign(4 * saddles.size(), Arc());
+    arcs_.assign(4 * saddles.size(), {});
     for(const Separatrix& sp : msc.separatrices())
     {
       const std::size_t k = saddle_of_edge[sp.saddle];
@@ -209,16 +208,16 @@ private:
       std::size_t q;
       if(sp.ascending) q = sp.cells.front() == saddle_t01[k][0] ? 0 : 2;
       else q = sp.cells.front() == saddle_ab[k][0] ? 1 : 3;
-      arcs_[4 * k + q].path = sp.cells;
+      arcs_[4 * k + q] = sp.cells;
     }
     for(std::size_t s = 0; s < arcs_.size(); ++s)
-      if(arcs_[s].path.empty()) { error_ = "saddle " + std::to_string(saddles[s / 4]) + " lacks a separatrix"; return; }
+      if(arcs_[s].empty()) { error_ = "saddle " + std::to_string(saddles[s / 4]) + " lacks a separatrix"; return; }
     primal_stack_.assign(E, {});
     dual_stack_.assign(E, {});
     std::vector<std::vector<std::size_t>> primal_at(E), dual_at(E);   // (arc, step) pairs, encoded
     for(std::size_t s = 0; s < arcs_.size(); ++s)
     {
-      const std::vector<std::size_t>& P = arcs_[s].path;
+      const std::vector<std::size_t>& P = arcs_[s];
       for(std::size_t i = 0; i + 1 < P.size(); ++i)
       {
         const std::size_t g = (s % 2 == 1) ? G.vertex_edge[P[i]] : G.face_edge[P[i]];
@@ -241,7 +240,7 @@ private:
       return (ki + 3 - ko) % 3;
     };
     auto step_of = [&](std::size_t s, std::size_t g) {
-      const std::vector<std::size_t>& P = arcs_[s].path;
+      const std::vector<std::size_t>& P = arcs_[s];
       for(std::size_t i = 0; i + 1 < P.size(); ++i)
         if(((s % 2 == 1) ? G.vertex_edge[P[i]] : G.face_edge[P[i]]) == g) return i;
       return none;
@@ -250,8 +249,8 @@ private:
     auto left_of = [&](std::size_t g, std::size_t A, std::size_t B) {
       // is arc A left of arc B on wall g (both run along it)?
       const bool primal = A % 2 == 1;
-      const std::vector<std::size_t>& PA = arcs_[A].path;
-      const std::vector<std::size_t>& PB = arcs_[B].path;
+      const std::vector<std::size_t>& PA = arcs_[A];
+      const std::vector<std::size_t>& PB = arcs_[B];
       std::size_t ia = step_of(A, g), ib = step_of(B, g);
       while(ia > 0 && ib > 0 && PA[ia - 1] == PB[ib - 1]) { --ia; --ib; }
       const std::size_t z = PA[ia];
@@ -497,8 +496,10 @@ private:
   std::vector<Quad> quads_;
   std::vector<Node> nodes_;
   std::vector<std::size_t> node_of_vertex_, face_quad_, slot_cell_, flag_slot_;
-  std::vector<int> cut_vertex_;
-  std::vector<Arc> arcs_;
+  std::vector<int> cut_vertex_, valence_;
+  // arc 4k + q, from saddle k's centre to corner q of its quad: its path of vertices
+  // (descending, q odd) or faces (ascending, q even) from the saddle to the extremum
+  std::vector<std::vector<std::size_t>> arcs_;
   std::vector<std::vector<std::size_t>> primal_stack_, dual_stack_;
   std::vector<std::size_t> saddle_index_, edge_vertex_, edge_face_;
   std::vector<Chart_transition> face_flag_transition_, into_;
