@@ -1,0 +1,279 @@
+// Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
+// SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
+//
+// Stage 2b (Huang et al. 2008 §3.4–§3.7, eq. 10–16): twist an eigenfunction towards a direction
+// field (orientation), make it symmetric about feature lines (alignment) and critical at chosen
+// vertices (nodes), staying close to the eigenspace of λ:
+//
+//   minimise fᵀ A f  subject to  fᵀ D f = 1  and  c_u = c_v = 0 at the node vertices,
+//   A = L̂ᵀL̂ + w1 Q_orientᵀQ_orient + w2 Q_alignᵀQ_align,   L̂ᵀL̂ = (K − λD) D⁻¹ (K − λD).
+//
+// The paper's iteration (eq. 14–15) is inverse iteration on (A, D) (ALGORITHMS.md §3.2):
+// f_{k+1} ∝ A⁻¹ D f_k (D-normalised, same sign as f_k), stopped when ‖√D (f_{k+1} − f_k)‖ < 1e−7. A is
+// factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
+// A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
+// drops dependent rows by its pseudo-inverse.
+//
+// Normalisation: the package's K is the FEM stiffness (½ cot), the paper's L is −2K, so the
+// paper's residual is 4× ours: the weights are given as in the paper (0.5 and 1.0) and divided by
+// 4 here. Energies are reported in the FEM normalisation.
+#ifndef CGAL_SPECTRAL_QUADRANGULATION_CONSTRAINED_EIGENPROBLEM_H
+#define CGAL_SPECTRAL_QUADRANGULATION_CONSTRAINED_EIGENPROBLEM_H
+
+#include <CGAL/Spectral_quadrangulation/Solver_traits.h>
+#include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/parameters.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Sparse>
+
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace CGAL {
+namespace Spectral_quadrangulation {
+
+/// Feature vertices and the direction of their feature line, as a polar angle in each vertex's
+/// scaled polar map (the convention of `Discrete_operators::frame_angle`).
+struct Feature_alignment
+{
+  std::vector<std::size_t> vertices;
+  std::vector<double> tangent_angle;
+  std::vector<double> weight;   ///< per feature vertex; empty: 1
+  std::size_t size() const { return vertices.size(); }
+};
+
+/// Settings of `solve_constrained_eigenproblem`.
+struct Constrained_eigenproblem_options
+{
+  double orientation_weight = 0.5;        ///< w1, paper normalisation (H08: 0.5)
+  double alignment_weight = 1.0;          ///< w2, paper normalisation (H08: 1.0)
+  /// Added to every frame of the orientation term: π/4 for the quasi-dual complex, whose edges
+  /// make 45° with the primal arcs (H08 §3.4), 0 for the primal complex.
+  double frame_rotation = 0.;
+  Eigen::VectorXd orientation_weights;    ///< per vertex ω ≥ 0 (H08 §4: curvature anisotropy); empty: 1
+  Feature_alignment alignment;
+  std::vector<std::size_t> node_vertices; ///< vertices that must be critical (eq. 16)
+  std::size_t max_iterations = 100;
+  double tolerance = 1e-7;                ///< on ‖√D (f_{k+1} − f_k)‖
+};
+
+/// The result: the field and what it costs in each energy (FEM normalisation).
+struct Constrained_eigenfunction
+{
+  Eigen::VectorXd f;                       ///< ‖f‖_D = 1
+  double mu = 0;                           ///< fᵀ A f (the constrained objective)
+  double residual_energy = 0;              ///< ‖L̂ f‖² = fᵀ (K − λD) D⁻¹ (K − λD) f
+  double orientation_energy = 0;           ///< Σ ω_i D_i c_uv,i² in the rotated frames
+  double alignment_energy = 0;             ///< Σ_feature D_i (c_ûv̂,i² + c_v̂,i²)
+  std::size_t iterations = 0;
+  bool converged = false;
+  std::size_t node_constraints = 0;        ///< rows c_u = c_v = 0 imposed
+  std::size_t dependent_node_constraints = 0; ///< of them, dropped as linearly dependent
+  double seconds_factorization = 0, seconds_iteration = 0;
+};
+
+namespace internal {
+
+// Rows i of M scaled by s_i (s as a vector over the rows).
+inline Eigen::SparseMatrix<double, Eigen::RowMajor> scale_rows(const Eigen::VectorXd& s,
+                                                               const Eigen::SparseMatrix<double, Eigen::RowMajor>& M)
+{
+  Eigen::SparseMatrix<double, Eigen::RowMajor> R = M;
+  for(Eigen::Index i = 0; i < R.outerSize(); ++i)
+    for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(R, i); it; ++it) it.valueRef() *= s[i];
+  return R;
+}
+
+// The rows of the orientation and alignment penalties, weights included (√ of the energy's).
+struct Penalty_rows
+{
+  Eigen::SparseMatrix<double, Eigen::RowMajor> orient, align;
+};
+
+inline Penalty_rows penalty_rows(const Discrete_operators& ops, const Constrained_eigenproblem_options& o)
+{
+  const Eigen::Index n = static_cast<Eigen::Index>(ops.number_of_vertices());
+  Penalty_rows P;
+  // orientation: c_uv in the frames of the direction field, rotated by frame_rotation
+  Eigen::VectorXd s = ops.D.cwiseSqrt();
+  if(o.orientation_weights.size() != 0) s = s.cwiseProduct(o.orientation_weights.cwiseMax(0.).cwiseSqrt());
+  const Taylor_operators T_orient = rotate_frames(ops.taylor, o.frame_rotation);
+  P.orient = scale_rows(s, T_orient.Q_uv);
+  // alignment: c_ûv̂ and c_v̂ in the frame of the feature line at each feature vertex
+  Eigen::VectorXd psi = Eigen::VectorXd::Zero(n), w = Eigen::VectorXd::Zero(n);
+  for(std::size_t k = 0; k < o.alignment.size(); ++k)
+  {
+    const Eigen::Index i = static_cast<Eigen::Index>(o.alignment.vertices[k]);
+    psi[i] = o.alignment.tangent_angle[k] - ops.frame_angle[i];
+    w[i] = ops.D[i] * (o.alignment.weight.empty() ? 1. : o.alignment.weight[k]);
+  }
+  const Taylor_operators T_align = rotate_frames(ops.taylor, psi);
+  const Eigen::VectorXd sw = w.cwiseSqrt();
+  Eigen::SparseMatrix<double, Eigen::RowMajor> align(2 * n, n);
+  std::vector<Eigen::Triplet<double>> entries;
+  for(std::size_t k = 0; k < o.alignment.size(); ++k)
+  {
+    const Eigen::Index i = static_cast<Eigen::Index>(o.alignment.vertices[k]);
+    for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(T_align.Q_uv, i); it; ++it)
+      entries.emplace_back(2 * i, it.col(), sw[i] * it.value());
+    for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(T_align.Q_v, i); it; ++it)
+      entries.emplace_back(2 * i + 1, it.col(), sw[i] * it.value());
+  }
+  align.setFromTriplets(entries.begin(), entries.end());
+  P.align = align;
+  return P;
+}
+
+inline void check_constrained_input(const Discrete_operators& ops, double lambda, const Eigen::VectorXd& start,
+                                    const Constrained_eigenproblem_options& o)
+{
+  const std::size_t n = ops.number_of_vertices();
+  auto fail = [](const std::string& what) { throw Invalid_input("solve_constrained_eigenproblem: " + what); };
+  if(!(lambda >= 0) || !std::isfinite(lambda)) fail("the eigenvalue must be finite and non-negative");
+  if(static_cast<std::size_t>(start.size()) != n) fail("the start field has " + std::to_string(start.size()) +
+                                                      " values for " + std::to_string(n) + " vertices");
+  if(!start.allFinite()) fail("the start field has a non-finite value");
+  if(!(o.orientation_weight >= 0) || !(o.alignment_weight >= 0) || !std::isfinite(o.orientation_weight) ||
+     !std::isfinite(o.alignment_weight))
+    fail("the orientation and alignment weights must be finite and non-negative");
+  if(o.orientation_weights.size() != 0 &&
+     (static_cast<std::size_t>(o.orientation_weights.size()) != n || !o.orientation_weights.allFinite() ||
+      o.orientation_weights.minCoeff() < 0))
+    fail("the per-vertex orientation weights must be one finite non-negative value per vertex");
+  if(o.alignment.tangent_angle.size() != o.alignment.vertices.size() ||
+     (!o.alignment.weight.empty() && o.alignment.weight.size() != o.alignment.vertices.size()))
+    fail("the feature alignment needs one tangent angle (and weight, if any) per feature vertex");
+  for(std::size_t k = 0; k < o.alignment.size(); ++k)
+    if(o.alignment.vertices[k] >= n || !std::isfinite(o.alignment.tangent_angle[k]) ||
+       (!o.alignment.weight.empty() && !(o.alignment.weight[k] >= 0)))
+      fail("feature vertex " + std::to_string(o.alignment.vertices[k]) + " is out of range or has a bad angle or weight");
+  for(std::size_t v : o.node_vertices)
+    if(v >= n) fail("node vertex " + std::to_string(v) + " does not exist");
+  if(o.max_iterations < 1 || !(o.tolerance > 0)) fail("at least one iteration and a positive tolerance are needed");
+}
+
+} // namespace internal
+
+/// ‖L̂ f‖² = fᵀ (K − λD) D⁻¹ (K − λD) f (FEM normalisation): zero iff f is an eigenfunction of λ.
+inline double spectral_residual(const Discrete_operators& ops, double lambda, const Eigen::VectorXd& f)
+{
+  const Eigen::VectorXd r = ops.K * f - lambda * ops.D.cwiseProduct(f);
+  return r.cwiseProduct(ops.D.cwiseInverse()).dot(r);
+}
+
+/// The field closest to the eigenspace of `lambda` whose Hessian follows the direction field of
+/// `ops` (its frames), symmetric about the feature lines and critical at the node vertices
+/// (Huang et al. 2008 eq. 13–16), from `start` (usually the selected eigenfunction).
+/// \param np optional `sparse_linear_solver` (a model of `SparseLinearAlgebraWithFactorTraits_d`)
+/// \throws Invalid_input for a bad eigenvalue, start field, weight or vertex index;
+///   Quadrangulation_failure when the factorization fails or the start field lies in the
+///   span the node constraints remove.
+template <class NamedParameters = parameters::Default_named_parameters>
+Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operators& ops, double lambda,
+                                                         const Eigen::VectorXd& start,
+                                                         const Constrained_eigenproblem_options& o,
+                                                         const NamedParameters& np = parameters::default_values())
+{
+  typedef std::chrono::steady_clock Clock;
+  internal::check_constrained_input(ops, lambda, start, o);
+  const auto t0 = Clock::now();
+  const Eigen::Index n = static_cast<Eigen::Index>(ops.number_of_vertices());
+  const Eigen::VectorXd& D = ops.D;
+  const Eigen::VectorXd sqrtD = D.cwiseSqrt();
+
+  // A = (K − λD) D⁻¹ (K − λD) + w1 QoᵀQo + w2 QaᵀQa, w in the FEM normalisation
+  Eigen::SparseMatrix<double> S = ops.K - lambda * ops.mass_matrix();
+  Eigen::SparseMatrix<double> A = Eigen::SparseMatrix<double>(S.transpose() * D.cwiseInverse().asDiagonal()) * S;
+  const internal::Penalty_rows P = internal::penalty_rows(ops, o);
+  const double w1 = 0.25 * o.orientation_weight, w2 = 0.25 * o.alignment_weight;
+  if(w1 > 0) A += w1 * Eigen::SparseMatrix<double>(Eigen::SparseMatrix<double>(P.orient.transpose()) * P.orient);
+  if(w2 > 0 && o.alignment.size() > 0)
+    A += w2 * Eigen::SparseMatrix<double>(Eigen::SparseMatrix<double>(P.align.transpose()) * P.align);
+  // guards exact singularity (λ an eigenvalue and no penalty), far below the iteration's scale
+  const double eps = 1e-10 * A.diagonal().sum() / D.sum();
+  A += eps * ops.mass_matrix();
+  A.makeCompressed();
+
+  auto solver = internal::make_spd_solver(np);
+  solver.factor(A, "constrained eigenproblem matrix");
+
+  Constrained_eigenfunction R;
+  // node constraints: C f = 0, Z = A⁻¹Cᵀ, Schur complement C Z and its pseudo-inverse
+  const std::size_t m = 2 * o.node_vertices.size();
+  Eigen::MatrixXd Z, Schur_pinv;
+  Eigen::SparseMatrix<double, Eigen::RowMajor> C(static_cast<Eigen::Index>(m), n);
+  if(m > 0)
+  {
+    std::vector<Eigen::Triplet<double>> entries;
+    for(std::size_t k = 0; k < o.node_vertices.size(); ++k)
+    {
+      const Eigen::Index i = static_cast<Eigen::Index>(o.node_vertices[k]);
+      // rows scaled to unit norm so that the rank test is relative
+      const double nu = ops.taylor.Q_u.row(i).norm(), nv = ops.taylor.Q_v.row(i).norm();
+      for(Taylor_operators::Matrix::InnerIterator it(ops.taylor.Q_u, i); it; ++it)
+        entries.emplace_back(static_cast<Eigen::Index>(2 * k), it.col(), it.value() / nu);
+      for(Taylor_operators::Matrix::InnerIterator it(ops.taylor.Q_v, i); it; ++it)
+        entries.emplace_back(static_cast<Eigen::Index>(2 * k + 1), it.col(), it.value() / nv);
+    }
+    C.setFromTriplets(entries.begin(), entries.end());
+    Z.resize(n, static_cast<Eigen::Index>(m));
+    const Eigen::SparseMatrix<double> Ct = C.transpose();
+    for(Eigen::Index r = 0; r < static_cast<Eigen::Index>(m); ++r) Z.col(r) = solver.solve(Eigen::VectorXd(Ct.col(r)));
+    const Eigen::MatrixXd Schur = C * Z;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (Schur + Schur.transpose()));
+    const double top = es.eigenvalues().cwiseAbs().maxCoeff();
+    Eigen::VectorXd inv = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(m));
+    for(Eigen::Index r = 0; r < static_cast<Eigen::Index>(m); ++r)
+    {
+      if(es.eigenvalues()[r] > 1e-10 * top) inv[r] = 1. / es.eigenvalues()[r];
+      else ++R.dependent_node_constraints;
+    }
+    Schur_pinv = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    R.node_constraints = m;
+  }
+  auto project = [&](Eigen::VectorXd& y) {   // A-orthogonal projection onto C y = 0
+    if(m > 0) y -= Z * (Schur_pinv * (C * y));
+  };
+  R.seconds_factorization = std::chrono::duration<double>(Clock::now() - t0).count();
+
+  const auto t1 = Clock::now();
+  Eigen::VectorXd f = start;
+  project(f);
+  double norm = std::sqrt(f.cwiseProduct(D).dot(f));
+  if(!(norm > 1e-12 * std::sqrt(start.cwiseProduct(D).dot(start))))
+    throw Quadrangulation_failure("solve_constrained_eigenproblem: the start field vanishes under the node constraints");
+  f /= norm;
+  for(R.iterations = 1; R.iterations <= o.max_iterations; ++R.iterations)
+  {
+    Eigen::VectorXd y = solver.solve(D.cwiseProduct(f));
+    project(y);
+    // eq. 15 scales y by 1/(f_kᵀ D y); the D-norm and the sign of that are kept, since the
+    // scaling alone makes the norms alternate a, 1/a and the paper's test never passes
+    const double along = f.cwiseProduct(D).dot(y), norm_y = std::sqrt(y.cwiseProduct(D).dot(y));
+    if(!(std::abs(along) > 0) || !(norm_y > 0) || !y.allFinite())
+      throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
+    y /= (along > 0 ? norm_y : -norm_y);
+    const double change = (y - f).cwiseProduct(sqrtD).norm();
+    f = y;
+    if(change < o.tolerance) { R.converged = true; break; }
+  }
+  if(!R.converged) R.iterations = o.max_iterations;
+  f /= std::sqrt(f.cwiseProduct(D).dot(f));
+  R.seconds_iteration = std::chrono::duration<double>(Clock::now() - t1).count();
+
+  R.residual_energy = spectral_residual(ops, lambda, f);
+  R.orientation_energy = (P.orient * f).squaredNorm();
+  R.alignment_energy = o.alignment.size() > 0 ? (P.align * f).squaredNorm() : 0.;
+  R.mu = f.dot(A * f) - eps;
+  R.f = std::move(f);
+  return R;
+}
+
+} // namespace Spectral_quadrangulation
+} // namespace CGAL
+
+#endif

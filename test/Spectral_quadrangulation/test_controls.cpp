@@ -1,0 +1,258 @@
+// Stage 2b and the automatic inputs (issue 4): the constrained eigenproblem (orientation,
+// alignment, node constraints), direction fields, feature lines, and the size and shape of the
+// selected eigenfunction.
+#define BOOST_TEST_MODULE controls
+#include <boost/test/unit_test.hpp>
+
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
+#include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/eigen_band.h>
+
+#include "test_fields.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace SQ = CGAL::Spectral_quadrangulation;
+namespace SQP = CGAL::Spectral_quadrangulation::parameters;
+using namespace sq_test;
+
+namespace {
+
+const double pi = CGAL_PI;
+
+// The flat torus [0,2π)² (N × N, h = 2π/N) with every frame's u axis at angle theta from e_x:
+// the operators' frames start on each ring's first edge, whose angle is known from the grid,
+// and are turned by the exact rotation identities.
+SQ::Discrete_operators flat_torus_with_direction(int N, double theta)
+{
+  const double h = 2 * pi / N;
+  SQ::Discrete_operators ops = flat_torus_operators(N, N, h);
+  Eigen::VectorXd psi(N * N);
+  for(int v = 0; v < N * N; ++v)
+  {
+    const int w = static_cast<int>(ops.reference_neighbor[static_cast<std::size_t>(v)]);
+    int dx = w % N - v % N, dy = w / N - v / N;
+    if(dx > 1) dx -= N;
+    if(dx < -1) dx += N;
+    if(dy > 1) dy -= N;
+    if(dy < -1) dy += N;
+    psi[v] = theta - std::atan2(double(dy), double(dx));
+  }
+  ops.taylor = SQ::rotate_frames(ops.taylor, psi);
+  ops.frame_angle = psi;
+  return ops;
+}
+
+Eigen::VectorXd torus_field(int N, double (*g)(double, double))
+{
+  const double h = 2 * pi / N;
+  Eigen::VectorXd f(N * N);
+  for(int v = 0; v < N * N; ++v) f[v] = g((v % N) * h, (v / N) * h);
+  return f;
+}
+
+// Relative D-norm of what `f` has outside span(B) (B's columns), by least squares (D is uniform
+// on the flat torus).
+double outside_span(const Eigen::MatrixXd& B, const Eigen::VectorXd& f)
+{
+  const Eigen::VectorXd c = B.colPivHouseholderQr().solve(f);
+  return (f - B * c).norm() / f.norm();
+}
+
+// Mean angle (degrees, in [0°, 45°]) between the principal directions of the fitted Hessians and
+// the frames' u axes, weighted by the Hessian's anisotropy (where it has no direction, none counts).
+double mean_principal_angle(const SQ::Discrete_operators& ops, const Eigen::VectorXd& f)
+{
+  const Eigen::VectorXd uu = ops.taylor.Q_uu * f, uv = ops.taylor.Q_uv * f, vv = ops.taylor.Q_vv * f;
+  double sum = 0, weight = 0;
+  for(Eigen::Index i = 0; i < f.size(); ++i)
+  {
+    const double a = std::hypot(uu[i] - vv[i], 2 * uv[i]);
+    double angle = 0.5 * std::atan2(2 * uv[i], uu[i] - vv[i]);   // of a principal direction
+    angle = std::fmod(std::abs(angle), pi / 2);
+    if(angle > pi / 4) angle = pi / 2 - angle;
+    sum += a * angle;
+    weight += a;
+  }
+  return sum / weight * 180 / pi;
+}
+
+} // namespace
+
+BOOST_AUTO_TEST_SUITE(constrained_eigenproblem)
+
+BOOST_AUTO_TEST_CASE(residual_identity_and_plain_inverse_iteration)
+{
+  // T3.1: ‖L̂ φ_i‖² = (λ − λ_i)² for D-normalised eigenpairs; T3.2: without penalties the iteration
+  // converges into the eigenspace nearest λ (the sphere's l = 2 space, μ ≈ 6, for λ = 8 < 9)
+  const Mesh m = unit_sphere(3);
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
+  const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 16, 0.);
+  for(std::size_t i = 1; i < band.size(); ++i)
+  {
+    const double li = band.values[Eigen::Index(i)];
+    const double r = SQ::spectral_residual(ops, 8., band.vectors.col(Eigen::Index(i)));
+    // (the band is accurate to its solver tolerance, ~1e−8 relative)
+    BOOST_TEST(std::abs(r - (8. - li) * (8. - li)) <= 1e-6 * (1. + (8. - li) * (8. - li)));
+  }
+  BOOST_TEST_REQUIRE(std::abs(band.values[4] - 6.) < 0.1);
+  BOOST_TEST_REQUIRE(std::abs(band.values[9] - 12.) < 0.3);
+  std::mt19937 rng(3);
+  Eigen::VectorXd start = random_field(m, rng, 8);
+  SQ::Constrained_eigenproblem_options o;
+  o.orientation_weight = 0;
+  o.alignment_weight = 0;
+  o.max_iterations = 200;
+  const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, 8., start, o);
+  BOOST_TEST(R.converged);
+  BOOST_TEST(std::abs(R.f.cwiseProduct(ops.D).dot(R.f) - 1.) < 1e-12);
+  const Eigen::MatrixXd l2 = band.vectors.middleCols(4, 5);
+  const Eigen::VectorXd inside = l2 * (l2.transpose() * ops.D.asDiagonal() * R.f);
+  BOOST_TEST((R.f - inside).cwiseProduct(ops.D.cwiseSqrt()).norm() < 1e-5);
+  BOOST_TEST(std::abs(R.residual_energy - (8. - band.values[5]) * (8. - band.values[5])) < 0.05);
+  // the rate is ((8 − 6)/(8 − 12))² = ¼: 1e−7 within ~15 steps
+  BOOST_TEST(R.iterations <= 25u);
+}
+
+BOOST_AUTO_TEST_CASE(orientation_on_the_flat_torus)
+{
+  // T3.3: λ = 25, d = e_x, primal frames. cos5x, sin5x, cos5y, sin5y have f_xy ≡ 0; the (3,4)
+  // and (4,3) modes of the same cluster do not. From a mix of the whole cluster the solution lies
+  // in the span of the first four, and its complex's arcs are axis-parallel.
+  const int N = 64;
+  const double h = 2 * pi / N;
+  const SQ::Discrete_operators ops = flat_torus_with_direction(N, 0.);
+  std::vector<Eigen::VectorXd> modes;
+  std::vector<std::pair<int, int>> ab = {{5, 0}, {0, 5}, {3, 4}, {4, 3}};
+  for(auto [a, b] : ab)
+    for(int phase = 0; phase < 4; ++phase)
+    {
+      Eigen::VectorXd f(N * N);
+      for(int v = 0; v < N * N; ++v)
+      {
+        const double x = (v % N) * h, y = (v / N) * h;
+        f[v] = ((phase & 1) ? std::sin(a * x) : std::cos(a * x)) * ((phase & 2) ? std::sin(b * y) : std::cos(b * y));
+      }
+      if(f.norm() > 1e-6) modes.push_back(f);
+    }
+  BOOST_TEST_REQUIRE(modes.size() == 12u);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g(0., 1.);
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(N * N);
+  for(const auto& f : modes) start += g(rng) * f;
+  Eigen::MatrixXd B(N * N, 4);
+  // modes 0–3 are cos5x, sin5x, cos5y, sin5y (the phases with sin(0·t) vanish)
+  for(int k = 0; k < 4; ++k) B.col(k) = modes[static_cast<std::size_t>(k)];
+  SQ::Constrained_eigenproblem_options o;
+  o.frame_rotation = 0.;
+  const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, 25., start, o);
+  BOOST_TEST(R.converged);
+  BOOST_TEST(R.iterations <= 50u);
+  BOOST_TEST(outside_span(B, R.f) < 0.01, "outside " << outside_span(B, R.f));
+  BOOST_TEST(outside_span(B, start) > 0.5);   // the start was not already there
+  BOOST_TEST(R.orientation_energy < 1e-6 * (ops.taylor.Q_uv * start).squaredNorm());
+
+  // its complex: every arc runs from its saddle to its extremum along an axis (chord within 5°)
+  const Mesh m = flat_torus(N, N, h);
+  SQ::Morse_smale_complex<Mesh> msc(m, R.f);
+  msc.simplify(1e-3, 0);
+  BOOST_TEST_REQUIRE(!msc.separatrices().empty());
+  std::size_t off_axis = 0;
+  for(const auto& s : msc.separatrices())
+  {
+    if(s.ascending || s.cells.size() < 2) continue;
+    const int a = static_cast<int>(s.cells.front()), b = static_cast<int>(s.cells.back());
+    int dx = b % N - a % N, dy = b / N - a / N;
+    dx = (dx + 3 * N / 2) % N - N / 2;
+    dy = (dy + 3 * N / 2) % N - N / 2;
+    const double angle = std::atan2(std::abs(double(dy)), std::abs(double(dx))) * 180 / pi;
+    if(std::min(angle, 90 - angle) > 5 + 180 / pi * std::atan(1. / std::max(1., std::hypot(dx, dy)))) ++off_axis;
+  }
+  BOOST_TEST(off_axis == 0u);
+}
+
+BOOST_AUTO_TEST_CASE(orientation_angle_decreases_with_the_weight)
+{
+  // H08 Figure 9 / T3.4: with d at 20° and 45° no eigenfunction of λ = 25 is oriented; the mean
+  // angle between Hessian principal directions and d decreases as w1 grows, the residual grows
+  const int N = 48;
+  for(double theta_deg : {20., 45.})
+  {
+    const SQ::Discrete_operators ops = flat_torus_with_direction(N, theta_deg * pi / 180);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> g(0., 1.);
+    const double h = 2 * pi / N;
+    Eigen::VectorXd start = Eigen::VectorXd::Zero(N * N);
+    for(auto [a, b] : std::vector<std::pair<int, int>>{{5, 0}, {0, 5}, {3, 4}, {4, 3}})
+    {
+      const double p = g(rng), q = g(rng), c = g(rng);
+      for(int v = 0; v < N * N; ++v) start[v] += c * std::cos(a * (v % N) * h + p) * std::cos(b * (v / N) * h + q);
+    }
+    double last_angle = 90, last_residual = -1;
+    for(double w1 : {0.02, 0.1, 0.5, 2., 8.})
+    {
+      SQ::Constrained_eigenproblem_options o;
+      o.orientation_weight = w1;
+      o.max_iterations = 400;
+      const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, 25., start, o);
+      const double angle = mean_principal_angle(ops, R.f);
+      BOOST_TEST(angle < last_angle + 1e-9, theta_deg << "° w1 " << w1 << ": " << angle << " after " << last_angle);
+      BOOST_TEST(R.residual_energy > last_residual - 1e-9);
+      last_angle = angle;
+      last_residual = R.residual_energy;
+    }
+    BOOST_TEST(last_angle < 10., theta_deg << "°: " << last_angle);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(node_constraints_make_critical_points)
+{
+  // eq. 16: c_u = c_v = 0 at chosen vertices as hard constraints; the PL field is critical there
+  const Mesh m = unit_sphere(4);
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
+  const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 6, 40.);
+  SQ::Constrained_eigenproblem_options o;
+  o.orientation_weight = 0;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<std::size_t> pick(0, m.number_of_vertices() - 1);
+  for(int k = 0; k < 5; ++k) o.node_vertices.push_back(pick(rng));
+  o.node_vertices.push_back(o.node_vertices.front());   // a repeated vertex: dependent rows, dropped
+  const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, band.values[0], band.vectors.col(0), o);
+  BOOST_TEST(R.converged);
+  BOOST_TEST(R.node_constraints == 12u);
+  BOOST_TEST(R.dependent_node_constraints == 2u);
+  const Eigen::VectorXd cu = ops.taylor.Q_u * R.f, cv = ops.taylor.Q_v * R.f;
+  const double typical = std::sqrt((cu.squaredNorm() + cv.squaredNorm()) / double(cu.size()));
+  SQ::Morse_smale_complex<Mesh> msc(m, R.f);
+  for(std::size_t v : o.node_vertices)
+  {
+    BOOST_TEST(std::hypot(cu[Eigen::Index(v)], cv[Eigen::Index(v)]) < 1e-8 * typical);
+    BOOST_TEST(msc.type(v) != SQ::Critical_point_type::regular, "vertex " << v);
+  }
+  // and the field is still close to the eigenspace
+  BOOST_TEST(R.residual_energy < 0.05 * band.values[0] * band.values[0]);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_is_named)
+{
+  const Mesh m = unit_sphere(2);
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
+  const Eigen::VectorXd f = Eigen::VectorXd::Ones(Eigen::Index(m.number_of_vertices()));
+  SQ::Constrained_eigenproblem_options o;
+  BOOST_CHECK_THROW(SQ::solve_constrained_eigenproblem(ops, -1., f, o), SQ::Invalid_input);
+  BOOST_CHECK_THROW(SQ::solve_constrained_eigenproblem(ops, 1., Eigen::VectorXd::Ones(3), o), SQ::Invalid_input);
+  o.orientation_weight = -1;
+  BOOST_CHECK_THROW(SQ::solve_constrained_eigenproblem(ops, 1., f, o), SQ::Invalid_input);
+  o.orientation_weight = 0.5;
+  o.node_vertices = {m.number_of_vertices()};
+  BOOST_CHECK_THROW(SQ::solve_constrained_eigenproblem(ops, 1., f, o), SQ::Invalid_input);
+  o.node_vertices.clear();
+  o.alignment.vertices = {0};
+  BOOST_CHECK_THROW(SQ::solve_constrained_eigenproblem(ops, 1., f, o), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
