@@ -7,7 +7,9 @@
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/direction_field.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
+#include <CGAL/Spectral_quadrangulation/feature_lines.h>
 
 #include "test_fields.h"
 
@@ -79,6 +81,37 @@ double mean_principal_angle(const SQ::Discrete_operators& ops, const Eigen::Vect
     weight += a;
   }
   return sum / weight * 180 / pi;
+}
+
+// The surface of the cube [−1,1]³, an n × n grid of squares per side, each split by a diagonal.
+Mesh cube_mesh(int n)
+{
+  std::vector<Point> P;
+  std::vector<std::array<std::size_t, 3>> T;
+  std::map<std::array<int, 3>, std::size_t> index;
+  auto id = [&](std::array<int, 3> c) {
+    auto it = index.find(c);
+    if(it != index.end()) return it->second;
+    P.emplace_back(2. * c[0] / n - 1, 2. * c[1] / n - 1, 2. * c[2] / n - 1);
+    return index[c] = P.size() - 1;
+  };
+  for(int axis = 0; axis < 3; ++axis)
+    for(int side = 0; side < 2; ++side)
+      for(int i = 0; i < n; ++i)
+        for(int j = 0; j < n; ++j)
+        {
+          auto corner = [&](int a, int b) {
+            std::array<int, 3> c;
+            c[axis] = side * n;
+            c[(axis + 1) % 3] = a;
+            c[(axis + 2) % 3] = b;
+            return id(c);
+          };
+          const std::size_t p = corner(i, j), q = corner(i + 1, j), r = corner(i + 1, j + 1), s = corner(i, j + 1);
+          if(side == 1) { T.push_back({p, q, r}); T.push_back({p, r, s}); }   // outward normals
+          else { T.push_back({p, r, q}); T.push_back({p, s, r}); }
+        }
+  return from_soup(P, T);
 }
 
 } // namespace
@@ -253,6 +286,88 @@ BOOST_AUTO_TEST_CASE(bad_input_is_named)
   o.node_vertices.clear();
   o.alignment.vertices = {0};
   BOOST_CHECK_THROW(SQ::solve_constrained_eigenproblem(ops, 1., f, o), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(automatic_inputs)
+
+BOOST_AUTO_TEST_CASE(direction_field_on_a_torus_of_revolution)
+{
+  // T7.1: principal directions are meridians and parallels; no singularity (χ = 0)
+  const Mesh m = torus(96, 40, 1., 0.4);
+  const SQ::Direction_field F = SQ::compute_direction_field(m);
+  BOOST_TEST(F.number_of_singularities == 0u);
+  BOOST_TEST(F.total_index_quarters == 0);
+  Mesh copy = m;
+  auto d = copy.add_property_map<Vertex, Vector>("v:d", Vector(0, 0, 0)).first;
+  SQ::direction_field_vectors(copy, F, d);
+  double worst = 0;
+  for(auto v : copy.vertices())
+  {
+    const Point& p = copy.point(v);
+    const Vector parallel(-p.y(), p.x(), 0.);
+    const double c = std::abs(d[v] * parallel) / std::sqrt(parallel.squared_length() * d[v].squared_length());
+    double angle = std::acos(std::min(1., c)) * 180 / pi;   // in [0°, 90°]
+    angle = std::min(angle, 90 - angle);
+    worst = std::max(worst, angle);
+  }
+  BOOST_TEST(worst < 5., "worst deviation from the parallels/meridians " << worst << "°");
+}
+
+BOOST_AUTO_TEST_CASE(direction_field_on_a_cube)
+{
+  // T7.2: 8 singularities of index +1/4, at the corners; the field follows the edges
+  const Mesh m = cube_mesh(12);
+  const SQ::Direction_field F = SQ::compute_direction_field(m);
+  BOOST_TEST(F.total_index_quarters == 8);
+  BOOST_TEST(F.number_of_singularities == 8u);
+  for(auto f : m.faces())
+  {
+    if(F.face_index_quarters[f] == 0) continue;
+    BOOST_TEST(F.face_index_quarters[f] == 1);
+    // at a corner: every vertex of the face within two grid steps of one
+    for(auto v : CGAL::vertices_around_face(m.halfedge(f), m))
+    {
+      const Point& p = m.point(v);
+      BOOST_TEST(std::min({1 - std::abs(p.x()), 1 - std::abs(p.y()), 1 - std::abs(p.z())}) < 1e-9);
+      int near = 0;
+      for(double c : {p.x(), p.y(), p.z()}) near += (1 - std::abs(c)) <= 2. * 2. / 12 + 1e-9;
+      BOOST_TEST(near == 3);
+    }
+  }
+  // on a face, away from the corners, the cross is along the cube's axes
+  Mesh copy = m;
+  auto d = copy.add_property_map<Vertex, Vector>("v:d", Vector(0, 0, 0)).first;
+  SQ::direction_field_vectors(copy, F, d);
+  double worst = 0;
+  for(auto v : copy.vertices())
+  {
+    const Point& p = copy.point(v);
+    const double largest = std::max({std::abs(d[v].x()), std::abs(d[v].y()), std::abs(d[v].z())});
+    if(std::abs(p.x()) > 0.5 && std::abs(p.y()) > 0.5 && std::abs(p.z()) > 0.5) continue;   // near a corner
+    worst = std::max(worst, std::acos(std::min(1., largest / std::sqrt(d[v].squared_length()))) * 180 / pi);
+  }
+  BOOST_TEST(worst < 5., "worst deviation from the axes away from the corners " << worst << "°");
+}
+
+BOOST_AUTO_TEST_CASE(feature_lines_of_a_cube)
+{
+  // T7.3: detect_sharp_edges(60°) on a cube: 12 polylines between 8 corners of degree 3
+  const Mesh m = cube_mesh(6);
+  Mesh copy = m;
+  auto ecm = copy.add_property_map<Mesh::Edge_index, bool>("e:feature", false).first;
+  const SQ::Feature_lines L = SQ::detect_feature_lines(copy, 60., ecm);
+  BOOST_TEST(L.polylines.size() == 12u);
+  BOOST_TEST(L.corners.size() == 8u);
+  for(std::size_t c : L.corners) BOOST_TEST(L.degree[c] == 3u);
+  BOOST_TEST(L.number_of_edges == 12u * 6u);
+  BOOST_TEST(std::abs(L.length - 24.) < 1e-9);
+  for(const auto& pl : L.polylines) BOOST_TEST(pl.size() == 7u);
+  // every degree-2 feature vertex gets an alignment row, along its edge
+  const SQ::Feature_alignment A = SQ::feature_alignment(copy, L);
+  BOOST_TEST(A.size() == 12u * 5u);
+  BOOST_CHECK_THROW(SQ::detect_feature_lines(copy, 200., ecm), SQ::Invalid_input);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
