@@ -9,6 +9,7 @@
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/direction_field.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
+#include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
 #include <CGAL/Spectral_quadrangulation/feature_lines.h>
 
 #include "test_fields.h"
@@ -112,6 +113,47 @@ Mesh cube_mesh(int n)
           else { T.push_back({p, r, q}); T.push_back({p, s, r}); }
         }
   return from_soup(P, T);
+}
+
+// Share of a feature line covered by arcs of the complex of f running along it: the pieces of
+// separatrices (vertex paths, or face paths through the face centroids) whose both ends are
+// within `tolerance` of the line, projected on it (`chart` maps a point to its abscissa along the
+// line and its distance to it; the abscissa is periodic of `period`, the line's length).
+template <class Chart>
+double covered_share(const Mesh& m, const Eigen::VectorXd& f, std::size_t target_saddles, Chart chart, double tolerance,
+                     double period)
+{
+  SQ::Morse_smale_complex<Mesh> msc(m, f);
+  msc.simplify(1.0, target_saddles);
+  std::vector<std::pair<double, double>> pieces;
+  for(const auto& s : msc.separatrices())
+  {
+    std::vector<Point> path;
+    for(std::size_t c : s.cells)
+    {
+      if(!s.ascending) { path.push_back(m.point(Vertex(static_cast<Mesh::size_type>(c)))); continue; }
+      double x = 0, y = 0, z = 0;
+      for(auto v : CGAL::vertices_around_face(m.halfedge(Mesh::Face_index(static_cast<Mesh::size_type>(c))), m))
+      { x += m.point(v).x() / 3; y += m.point(v).y() / 3; z += m.point(v).z() / 3; }
+      path.emplace_back(x, y, z);
+    }
+    for(std::size_t k = 0; k + 1 < path.size(); ++k)
+    {
+      const auto [s0, d0] = chart(path[k]);
+      const auto [s1, d1] = chart(path[k + 1]);
+      if(d0 > tolerance || d1 > tolerance || std::abs(s1 - s0) > 0.5 * period) continue;
+      pieces.emplace_back(std::min(s0, s1), std::max(s0, s1));
+    }
+  }
+  std::sort(pieces.begin(), pieces.end());
+  double covered = 0, lo = -1e300, hi = -1e300;
+  for(const auto& [a, b] : pieces)
+  {
+    if(a > hi) { covered += hi - lo; lo = a; hi = b; }
+    else hi = std::max(hi, b);
+  }
+  covered += hi - lo;
+  return covered / period;
 }
 
 } // namespace
@@ -268,6 +310,91 @@ BOOST_AUTO_TEST_CASE(node_constraints_make_critical_points)
   }
   // and the field is still close to the eigenspace
   BOOST_TEST(R.residual_energy < 0.05 * band.values[0] * band.values[0]);
+}
+
+BOOST_AUTO_TEST_CASE(alignment_on_a_square_and_a_torus)
+{
+  // A feature line far from every symmetry axis of the eigenfunctions near λ: with alignment
+  // rows on it the complex of the solution has arcs running along it (≥ 95 % of its length,
+  // against little without), and E_align falls as w2 grows.
+  auto check = [](const Mesh& m, const SQ::Discrete_operators& ops, double lambda, const SQ::Feature_alignment& line,
+                  const Eigen::VectorXd& start, std::size_t saddles, auto chart, double tolerance, double period,
+                  const char* what) {
+    double last = std::numeric_limits<double>::infinity();
+    for(double w2 : {0., 0.25, 1., 4.})
+    {
+      SQ::Constrained_eigenproblem_options o;
+      o.alignment = line;
+      o.alignment_weight = w2;
+      const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, lambda, start, o);
+      SQ::Constrained_eigenproblem_options probe = o;
+      probe.alignment_weight = 1;
+      const double e_align = (SQ::internal::penalty_rows(ops, lambda, probe).align * R.f).squaredNorm();
+      const double covered = period > 0 ? covered_share(m, R.f, saddles, chart, tolerance, period) : 0.;
+      BOOST_TEST_MESSAGE(what << " w2 " << w2 << ": E_align " << e_align << " residual " << R.residual_energy << " iterations "
+                              << R.iterations << " covered " << covered);
+      BOOST_TEST(R.converged);
+      BOOST_TEST(R.iterations <= 50u);
+      BOOST_TEST(e_align <= last * (1 + 1e-9) + 1e-12, what << " w2 " << w2);
+      last = e_align;
+      if(period > 0 && w2 == 0.) BOOST_TEST(covered < 0.5, what << " unaligned already covers " << covered);
+      if(period > 0 && w2 == 1.) BOOST_TEST(covered >= 0.95, what << " aligned covers " << covered);
+    }
+  };
+  {
+    // flat torus [0,2π)², d = e_x, primal frames, λ = 25: from cos5x + cos5y (+ a (3,4) mode) whose
+    // horizontal axes are y = kπ/5, the circle y = π/15 off them; cos5x + ½cos5(y − π/15) is as
+    // good an eigenfunction, so aligning is a pure phase shift (H08 §3.5). (At y = π/10, where
+    // cos5y has no aligned part, only cos5x would be left: symmetric about every horizontal line.)
+    const int N = 60;
+    const double h = 2 * pi / N;
+    const SQ::Discrete_operators ops = flat_torus_with_direction(N, 0.);
+    const Mesh m = flat_torus(N, N, h);
+    SQ::Feature_alignment line;
+    for(int i = 0; i < N; ++i)
+    {
+      const std::size_t v = std::size_t(2 * N + i);   // row j = 2: y = 2h = π/15
+      line.vertices.push_back(v);
+      line.tangent_angle.push_back(ops.frame_angle[Eigen::Index(v)]);   // the frames are along e_x
+      line.weight.push_back(h);
+    }
+    Eigen::VectorXd start(N * N);
+    for(int v = 0; v < N * N; ++v)
+    {
+      const double x = (v % N) * h, y = (v / N) * h;
+      start[v] = std::cos(5 * x) + std::cos(5 * y) + 0.3 * std::cos(3 * x) * std::cos(4 * y);
+    }
+    check(m, ops, 25., line, start, 100, [&](const Point& p) { return std::make_pair(p.x(), std::abs(p.y() - 2 * h)); },
+          0.75 * h, 2 * pi, "flat torus");
+  }
+  {
+    // torus of revolution, frames along the automatic field, the parallel circle at v = 2π·7/40:
+    // E_align falls as w2 grows, but the eigenfunctions cos(ku)φ(v) have no free phase in v, and
+    // the arcs stay off the circle (E_align 482 → 58 at w2 = 1, arcs along 11–19 % of it)
+    const int nu = 96, nv = 40;
+    const double R = 1, r = 0.4, v0 = 2 * pi * 7 / nv;
+    Mesh m = torus(nu, nv, R, r);
+    SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
+    SQ::orient_frames(ops, SQ::compute_direction_field(m).angle);
+    auto ecm = m.add_property_map<Mesh::Edge_index, bool>("e:f", false).first;
+    auto v_of = [&](const Point& p) { return std::atan2(p.z(), std::hypot(p.x(), p.y()) - R); };
+    for(auto e : m.edges())
+      ecm[e] = std::abs(v_of(m.point(m.vertex(e, 0))) - v0) < 1e-6 && std::abs(v_of(m.point(m.vertex(e, 1))) - v0) < 1e-6;
+    const SQ::Feature_lines L = SQ::chain_feature_lines(m, ecm);
+    BOOST_TEST_REQUIRE(L.polylines.size() == 1u);
+    const SQ::Feature_alignment line = SQ::feature_alignment(m, L);
+    BOOST_TEST_REQUIRE(line.size() == std::size_t(nu));
+    const double lambda = SQ::eigenvalue_for_patches(ops.total_area, 60);
+    const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 4, lambda);
+    check(m, ops, lambda, line, band.vectors.col(0), 60,
+          [&](const Point& p) {
+            double u = std::atan2(p.y(), p.x());
+            if(u < 0) u += 2 * pi;
+            double dv = std::abs(v_of(p) - v0);
+            return std::make_pair(u, r * std::min(dv, 2 * pi - dv));
+          },
+          0.75 * 2 * pi * r / nv, 0., "torus");   // (no coverage claimed: see the note above)
+  }
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_is_named)

@@ -9,10 +9,17 @@
 //   A = L̂ᵀL̂ + w1 Q_orientᵀQ_orient + w2 Q_alignᵀQ_align,   L̂ᵀL̂ = (K − λD) D⁻¹ (K − λD).
 //
 // The paper's iteration (eq. 14–15) is inverse iteration on (A, D) (ALGORITHMS.md §3.2):
-// f_{k+1} ∝ A⁻¹ D f_k (D-normalised, same sign as f_k), stopped when ‖√D (f_{k+1} − f_k)‖ < 1e−7. A is
-// factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
+// f_{k+1} ∝ A⁻¹ D f_k (D-normalised, same sign as f_k), stopped when ‖√D (f_{k+1} − f_k)‖ < 1e−7;
+// here as block inverse iteration (a few vectors and a Rayleigh–Ritz step: the same fixed point,
+// without the stall of close values). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
 // A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
 // drops dependent rows by its pseudo-inverse.
+//
+// Alignment (eq. 11) is weighted as a line integral over a strip one quasi-dual edge wide,
+// Σ ℓ_i L (c_ûv̂² + λ c_v̂²) with ℓ_i the line's length element and L = π√2/√λ, instead of the
+// paper's Σ D_i (c_ûv̂² + c_v̂²): the paper's form fades like the edge length under refinement
+// and mixes units (c_v̂ is a gradient, c_ûv̂ a Hessian); on a 48² square grid it barely moved a
+// line (E_align 12.8 → 12.8 for w2 = 0 → 1).
 //
 // Normalisation: the package's K is the FEM stiffness (½ cot), the paper's L is −2K, so the
 // paper's residual is 4× ours: the weights are given as in the paper (0.5 and 1.0) and divided by
@@ -42,7 +49,8 @@ struct Feature_alignment
 {
   std::vector<std::size_t> vertices;
   std::vector<double> tangent_angle;
-  std::vector<double> weight;   ///< per feature vertex; empty: 1
+  /// Length element of the line at each feature vertex (half its feature edges); empty: √area.
+  std::vector<double> weight;
   std::size_t size() const { return vertices.size(); }
 };
 
@@ -59,6 +67,10 @@ struct Constrained_eigenproblem_options
   std::vector<std::size_t> node_vertices; ///< vertices that must be critical (eq. 16)
   std::size_t max_iterations = 100;
   double tolerance = 1e-7;                ///< on ‖√D (f_{k+1} − f_k)‖
+  /// Vectors iterated together, with a Rayleigh–Ritz step: 1 is the paper's iteration, whose
+  /// rate μ₁/μ₂ stalls when the smallest values of (A, D) are close; a block of b converges at
+  /// μ₁/μ_{b+1}.
+  std::size_t block_size = 4;
 };
 
 /// The result: the field and what it costs in each energy (FEM normalisation).
@@ -68,7 +80,7 @@ struct Constrained_eigenfunction
   double mu = 0;                           ///< fᵀ A f (the constrained objective)
   double residual_energy = 0;              ///< ‖L̂ f‖² = fᵀ (K − λD) D⁻¹ (K − λD) f
   double orientation_energy = 0;           ///< Σ ω_i D_i c_uv,i² in the rotated frames
-  double alignment_energy = 0;             ///< Σ_feature D_i (c_ûv̂,i² + c_v̂,i²)
+  double alignment_energy = 0;             ///< Σ_feature ℓ_i L (c_ûv̂,i² + λ c_v̂,i²), L = π√2/√λ
   std::size_t iterations = 0;
   bool converged = false;
   std::size_t node_constraints = 0;        ///< rows c_u = c_v = 0 imposed
@@ -94,7 +106,7 @@ struct Penalty_rows
   Eigen::SparseMatrix<double, Eigen::RowMajor> orient, align;
 };
 
-inline Penalty_rows penalty_rows(const Discrete_operators& ops, const Constrained_eigenproblem_options& o)
+inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, const Constrained_eigenproblem_options& o)
 {
   const Eigen::Index n = static_cast<Eigen::Index>(ops.number_of_vertices());
   Penalty_rows P;
@@ -109,7 +121,10 @@ inline Penalty_rows penalty_rows(const Discrete_operators& ops, const Constraine
   {
     const Eigen::Index i = static_cast<Eigen::Index>(o.alignment.vertices[k]);
     psi[i] = o.alignment.tangent_angle[k] - ops.frame_angle[i];
-    w[i] = ops.D[i] * (o.alignment.weight.empty() ? 1. : o.alignment.weight[k]);
+    // a line integral over a strip one patch wide: the length element times the quasi-dual
+    // edge length π√2/√λ (the paper's D_i would make the term vanish like h under refinement)
+    const double element = o.alignment.weight.empty() ? std::sqrt(ops.area[i]) : o.alignment.weight[k];
+    w[i] = element * CGAL_PI * std::sqrt(2. / lambda);
   }
   const Taylor_operators T_align = rotate_frames(ops.taylor, psi);
   const Eigen::VectorXd sw = w.cwiseSqrt();
@@ -121,7 +136,7 @@ inline Penalty_rows penalty_rows(const Discrete_operators& ops, const Constraine
     for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(T_align.Q_uv, i); it; ++it)
       entries.emplace_back(2 * i, it.col(), sw[i] * it.value());
     for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(T_align.Q_v, i); it; ++it)
-      entries.emplace_back(2 * i + 1, it.col(), sw[i] * it.value());
+      entries.emplace_back(2 * i + 1, it.col(), sw[i] * std::sqrt(lambda) * it.value());   // c_v̂ in Hessian units
   }
   align.setFromTriplets(entries.begin(), entries.end());
   P.align = align;
@@ -188,7 +203,7 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   // A = (K − λD) D⁻¹ (K − λD) + w1 QoᵀQo + w2 QaᵀQa, w in the FEM normalisation
   Eigen::SparseMatrix<double> S = ops.K - lambda * ops.mass_matrix();
   Eigen::SparseMatrix<double> A = Eigen::SparseMatrix<double>(S.transpose() * D.cwiseInverse().asDiagonal()) * S;
-  const internal::Penalty_rows P = internal::penalty_rows(ops, o);
+  const internal::Penalty_rows P = internal::penalty_rows(ops, (std::max)(lambda, 1e-300), o);
   const double w1 = 0.25 * o.orientation_weight, w2 = 0.25 * o.alignment_weight;
   if(w1 > 0) A += w1 * Eigen::SparseMatrix<double>(Eigen::SparseMatrix<double>(P.orient.transpose()) * P.orient);
   if(w2 > 0 && o.alignment.size() > 0)
@@ -247,18 +262,57 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   if(!(norm > 1e-12 * std::sqrt(start.cwiseProduct(D).dot(start))))
     throw Quadrangulation_failure("solve_constrained_eigenproblem: the start field vanishes under the node constraints");
   f /= norm;
+  const Eigen::VectorXd f0 = f;
+  const Eigen::Index b = static_cast<Eigen::Index>((std::max)(std::size_t(1), o.block_size));
+  // the block starts as the Krylov space of f: deterministic, and holds f's own direction
+  Eigen::MatrixXd X(n, b);
+  X.col(0) = f;
+  for(Eigen::Index c = 1; c < b; ++c)
+  {
+    Eigen::VectorXd y = solver.solve(D.cwiseProduct(X.col(c - 1)));
+    project(y);
+    X.col(c) = y / std::sqrt(y.cwiseProduct(D).dot(y));
+  }
   for(R.iterations = 1; R.iterations <= o.max_iterations; ++R.iterations)
   {
-    Eigen::VectorXd y = solver.solve(D.cwiseProduct(f));
-    project(y);
+    Eigen::MatrixXd Y(n, b);
+    for(Eigen::Index c = 0; c < b; ++c)
+    {
+      Eigen::VectorXd y = solver.solve(D.cwiseProduct(X.col(c)));
+      project(y);
+      Y.col(c) = y;
+    }
+    if(!Y.allFinite()) throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
+    Eigen::VectorXd y;
+    if(b == 1)
+      y = Y.col(0);
+    else
+    {
+      // Rayleigh–Ritz on span(Y); among Ritz vectors whose value ties the smallest, the one
+      // nearest the start (a degenerate minimum keeps the warm start's choice)
+      const Eigen::MatrixXd DY = D.asDiagonal() * Y;
+      const Eigen::MatrixXd G = Y.transpose() * DY, H = Y.transpose() * (A * Y);
+      Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H + H.transpose()), 0.5 * (G + G.transpose()));
+      if(es.info() != Eigen::Success)
+        throw Quadrangulation_failure("solve_constrained_eigenproblem: the block lost its rank");
+      const Eigen::VectorXd& mu = es.eigenvalues();
+      const Eigen::MatrixXd V = Y * es.eigenvectors();   // D-orthonormal Ritz vectors
+      Eigen::Index tie = 1;
+      while(tie < b && mu[tie] - mu[0] <= 1e-7 * (std::max)(std::abs(mu[b - 1]), eps)) ++tie;
+      // (the block itself iterates on as a subspace: the choice never feeds back into it)
+      y = V.leftCols(tie) * (V.leftCols(tie).transpose() * D.cwiseProduct(f0));
+      if(!(y.cwiseProduct(D).dot(y) > 1e-24 * f0.cwiseProduct(D).dot(f0))) y = V.col(0);
+      X = V;
+    }
     // eq. 15 scales y by 1/(f_kᵀ D y); the D-norm and the sign of that are kept, since the
     // scaling alone makes the norms alternate a, 1/a and the paper's test never passes
     const double along = f.cwiseProduct(D).dot(y), norm_y = std::sqrt(y.cwiseProduct(D).dot(y));
-    if(!(std::abs(along) > 0) || !(norm_y > 0) || !y.allFinite())
+    if(!(std::abs(along) > 0) || !(norm_y > 0))
       throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
     y /= (along > 0 ? norm_y : -norm_y);
     const double change = (y - f).cwiseProduct(sqrtD).norm();
     f = y;
+    if(b == 1) X.col(0) = f;
     if(change < o.tolerance) { R.converged = true; break; }
   }
   if(!R.converged) R.iterations = o.max_iterations;

@@ -136,10 +136,13 @@ Feature_alignment feature_alignment(const TriangleMesh& tm, const Feature_lines&
   const internal::Vertex_umbrellas U = internal::make_vertex_umbrellas(tm, vim, geometry);
   if(L.degree.size() != U.size()) throw Invalid_input("feature_alignment: the feature lines do not belong to this mesh");
   std::vector<std::complex<double>> line(U.size(), 0.);
+  std::vector<double> element(U.size(), 0.);
   for(const auto& pl : L.polylines)
     for(std::size_t k = 0; k + 1 < pl.size(); ++k)
     {
       const std::size_t a = pl[k], b = pl[k + 1];
+      element[a] += 0.5 * U.length[U.slot(a, b)];
+      element[b] += 0.5 * U.length[U.slot(a, b)];
       // a line's direction as e^{2iφ}: the same for both senses of the edge
       line[a] += std::polar(1., 2. * U.polar_angle[U.slot(a, b)]);
       line[b] += std::polar(1., 2. * U.polar_angle[U.slot(b, a)]);
@@ -150,6 +153,7 @@ Feature_alignment feature_alignment(const TriangleMesh& tm, const Feature_lines&
     if(L.degree[v] != 2 || !(std::abs(line[v]) > 1e-9)) continue;
     A.vertices.push_back(v);
     A.tangent_angle.push_back(0.5 * std::arg(line[v]));
+    A.weight.push_back(element[v]);
   }
   return A;
 }
