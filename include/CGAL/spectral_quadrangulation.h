@@ -64,24 +64,6 @@ std::false_type named_parameters_test(...);
 template <class T>
 struct is_named_parameters : decltype(named_parameters_test(static_cast<const T*>(nullptr))) {};
 
-// The complex of f cancelled down to about `target` saddles, without extrema of valence < 3; as
-// the removal takes saddles too, a complex left more than 10 % short is built again with the
-// shortfall added to the target (twice at most).
-template <class TriangleMesh, class NamedParameters>
-Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
-                                                     const NamedParameters& np)
-{
-  std::size_t aim = target;
-  for(int round = 0;; ++round)
-  {
-    Morse_smale_complex<TriangleMesh> msc(tm, f, np);
-    msc.simplify(1.0, aim);
-    msc.remove_low_valence_extrema(3);
-    if(10 * msc.saddles().size() >= 9 * target || round == 2) return msc;
-    aim += target - msc.saddles().size();
-  }
-}
-
 inline double seconds_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b)
 {
   return std::chrono::duration<double>(b - a).count();
@@ -165,57 +147,19 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   R.target_patches = patches;
   R.seconds_operators = internal::seconds_between(t, Clock::now());
 
-  // Candidates near the eigenvalue of that size, each simplified to it; the most square among
-  // those with a valid layout and within ±15 % of the size, else the nearest in size. The
-  // saddle count grows like λ, so a band whose counts all miss is re-centred at λ·target/count
-  // (twice at most).
-  const std::size_t target_saddles = static_cast<std::size_t>(std::lround(patches));
-  double sigma = eigenvalue_for_patches(ops.total_area, patches);
-  Eigen_band band;
-  std::size_t best = 0;
-  double best_score = std::numeric_limits<double>::infinity();
-  std::optional<Quasi_dual_atlas> chosen;
-  for(int attempt = 0; attempt < 3; ++attempt)
-  {
-    t = Clock::now();
-    band = compute_eigen_band(ops, candidates, sigma, np_in);
-    R.candidates += band.size();
-    R.seconds_eigenfunctions += internal::seconds_between(t, Clock::now());
-    t = Clock::now();
-    double nearest_count = 0, nearest_off = std::numeric_limits<double>::infinity();
-    for(std::size_t c = 0; c < band.size(); ++c)
-    {
-      const Eigen::VectorXd f = band.vectors.col(static_cast<Eigen::Index>(c));
-      const Morse_smale_complex<TriangleMesh> msc = internal::simplified_complex(tm, f, target_saddles, np_in);
-      const Quasi_dual_atlas atlas(msc, d);
-      if(!atlas.is_valid()) continue;
-      ++R.valid_candidates;
-      std::vector<std::size_t> extrema(msc.minima());
-      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
-        if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
-      const double e = square_score(ops, f, extrema).mean;
-      const double off = std::abs(double(msc.saddles().size()) - patches) / patches;
-      if(off < nearest_off) { nearest_off = off; nearest_count = double(msc.saddles().size()); }
-      const double score = off <= 0.15 ? e : 1e6 * (1. + off);
-      if(score < best_score)
-      {
-        best_score = score;
-        best = c;
-        chosen = atlas;
-        R.e_square = e;
-        R.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
-      }
-    }
-    R.seconds_selection += internal::seconds_between(t, Clock::now());
-    if(best_score < 1e6 || !(nearest_count > 0)) break;
-    sigma *= patches / nearest_count;
-  }
-  if(!chosen)
+  Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, candidates, d, np_in);
+  R.candidates = selection.candidates.size();
+  for(const Candidate_score& c : selection.candidates) R.valid_candidates += c.valid;
+  R.seconds_eigenfunctions = selection.seconds_eigenfunctions;
+  R.seconds_selection = selection.seconds_scoring;
+  if(!selection.atlas)
     throw Quadrangulation_failure("no candidate eigenfunction gives a valid quasi-dual layout (" + std::to_string(R.candidates) +
                                   " tried)");
+  R.e_square = selection.e_square;
+  R.eigenvalue = selection.eigenvalue;
   t = Clock::now();
-  R.candidate = best;
-  const Quasi_dual_atlas& atlas = *chosen;
+  R.candidate = selection.chosen;
+  const Quasi_dual_atlas& atlas = *selection.atlas;
   R.patches = atlas.number_of_quads();
   R.nodes = atlas.number_of_nodes();
   for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n) R.irregular_nodes += atlas.node_valence(n) != 4;

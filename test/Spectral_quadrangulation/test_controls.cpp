@@ -10,6 +10,7 @@
 #include <CGAL/Spectral_quadrangulation/direction_field.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/feature_lines.h>
 
 #include "test_fields.h"
@@ -397,6 +398,42 @@ BOOST_AUTO_TEST_CASE(alignment_on_a_square_and_a_torus)
   }
 }
 
+BOOST_AUTO_TEST_CASE(real_meshes_converge_with_the_default_weights)
+{
+  // the automatic field as frames, quasi-dual rotation, w1 = 0.5, w2 = 1 on the sharp edges:
+  // converged under the paper's rule within 50 iterations, and the field is better oriented
+  for(const char* name : {"elephant", "fandisk"})
+  {
+    Mesh m = read(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
+    SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
+    auto ecm = m.add_property_map<Mesh::Edge_index, bool>("e:f", false).first;
+    const SQ::Feature_lines L = SQ::detect_feature_lines(m, 60., ecm);
+    const SQ::Direction_field F = SQ::compute_direction_field(m, SQP::edge_is_constrained_map(ecm));
+    SQ::orient_frames(ops, F.angle);
+    const double lambda = SQ::eigenvalue_for_patches(ops.total_area, double(m.number_of_vertices()) / 9.);
+    const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 8, lambda);
+    SQ::Constrained_eigenproblem_options o;
+    o.frame_rotation = pi / 4;
+    o.orientation_weights = F.anisotropy;
+    o.alignment = SQ::feature_alignment(m, L);
+    const Eigen::Index nearest = [&] {
+      Eigen::Index best = 0;
+      for(Eigen::Index c = 1; c < band.values.size(); ++c)
+        if(std::abs(band.values[c] - lambda) < std::abs(band.values[best] - lambda)) best = c;
+      return best;
+    }();
+    const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, band.values[nearest], band.vectors.col(nearest), o);
+    BOOST_TEST_MESSAGE(name << ": " << R.iterations << " iterations, E_orient " << R.orientation_energy << ", E_align "
+                            << R.alignment_energy << ", residual " << R.residual_energy << ", " << R.seconds_factorization
+                            << " + " << R.seconds_iteration << " s");
+    BOOST_TEST(R.converged, name);
+    BOOST_TEST(R.iterations <= 50u, name);
+    const Eigen::VectorXd start = band.vectors.col(nearest);
+    const double start_orient = (SQ::internal::penalty_rows(ops, band.values[nearest], o).orient * start).squaredNorm();
+    BOOST_TEST(R.orientation_energy < start_orient, name << ": " << R.orientation_energy << " vs " << start_orient);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_named)
 {
   const Mesh m = unit_sphere(2);
@@ -495,6 +532,80 @@ BOOST_AUTO_TEST_CASE(feature_lines_of_a_cube)
   const SQ::Feature_alignment A = SQ::feature_alignment(copy, L);
   BOOST_TEST(A.size() == 12u * 5u);
   BOOST_CHECK_THROW(SQ::detect_feature_lines(copy, 200., ecm), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_SUITE(selection)
+
+BOOST_AUTO_TEST_CASE(saddle_counts_follow_the_target)
+{
+  // λ = 2π²P/A, the band near it, each candidate simplified to P: the chosen field's complex has
+  // P saddles within ±15 % on a sphere and a torus, for P = 20, 100, 500
+  const Mesh sphere = unit_sphere(5), ring = torus(160, 64, 1., 0.4);
+  for(const Mesh* m : {&sphere, &ring})
+  {
+    const SQ::Discrete_operators ops = SQ::compute_discrete_operators(*m);
+    for(double P : {20., 100., 500.})
+    {
+      const SQ::Eigenfunction_selection S = SQ::select_eigenfunction(*m, ops, P, 8);
+      BOOST_TEST_REQUIRE(bool(S.atlas));
+      const std::size_t saddles = S.candidates[S.chosen].saddles;
+      BOOST_TEST(std::abs(double(saddles) - P) <= 0.15 * P, (m == &sphere ? "sphere" : "torus") << " P " << P << ": " << saddles);
+      BOOST_TEST(S.within_tolerance);
+      BOOST_TEST(S.atlas->number_of_quads() == saddles);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(sizing_map_sets_the_density)
+{
+  // a sizing map of 0.5 on the upper half of the sphere: 4× the metric area there, so about 4×
+  // the saddles per unit area (2.5–5.5× asked), in the simplified complex of the selection (the
+  // eigenfunctions localize in the upper half: without the amplitude normalisation the lower half
+  // keeps ~30 of 500 saddles)
+  Mesh m = unit_sphere(5);
+  auto size = m.add_property_map<Vertex, double>("v:size", 1.).first;
+  for(auto v : m.vertices()) size[v] = m.point(v).z() > 0 ? 0.5 : 1.;
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::sizing_map(size));
+  const SQ::Eigenfunction_selection S = SQ::select_eigenfunction(m, ops, 500., 8);
+  BOOST_TEST_REQUIRE(bool(S.atlas));
+  SQ::Morse_smale_complex<Mesh> msc(m, S.field);
+  msc.simplify(1.0, S.candidates[S.chosen].saddles);
+  std::size_t upper = 0, lower = 0;
+  for(std::size_t e : msc.saddles())
+  {
+    const auto h = m.halfedge(Mesh::Edge_index(static_cast<Mesh::size_type>(e)));
+    const double z = 0.5 * (m.point(m.source(h)).z() + m.point(m.target(h)).z());
+    (z > 0 ? upper : lower) += 1;
+  }
+  BOOST_TEST_REQUIRE(upper + lower >= 400u);
+  const double ratio = double(upper) / double(std::max<std::size_t>(lower, 1));
+  BOOST_TEST(ratio >= 2.5);
+  BOOST_TEST(ratio <= 5.5, "density ratio " << ratio << " (" << upper << " / " << lower << ")");
+}
+
+BOOST_AUTO_TEST_CASE(squares_win_over_rectangles)
+{
+  // flat torus [0,2π)², P = 100, λ ≈ 50: the band of 16 holds the (5,5) space (squares where its
+  // basis is a product, E_square 2; mixtures like cos5x cos5y + sin5x sin5y are not), the (4,6)
+  // space (rectangles, E_square 4/9 + 9/4 ≈ 2.69) and more, most with about 100 saddles: the
+  // squares are chosen
+  const int N = 80;
+  Mesh m = flat_torus(N, N, 2 * pi / N);
+  auto len = flat_torus_lengths(m, N, N, 2 * pi / N);
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::edge_length_map(len));
+  const SQ::Eigenfunction_selection S = SQ::select_eigenfunction(m, ops, 100., 16, 1, SQP::edge_length_map(len));
+  BOOST_TEST_REQUIRE(bool(S.atlas));
+  BOOST_TEST(std::abs(S.e_square - 2.) < 0.1, "chosen E_square " << S.e_square);
+  bool rectangles = false;
+  for(const auto& c : S.candidates)
+    rectangles = rectangles || (c.valid && std::abs(double(c.saddles) - 100.) <= 15. && c.e_square > 2.5);
+  BOOST_TEST_MESSAGE("candidates:");
+  for(const auto& c : S.candidates)
+    BOOST_TEST_MESSAGE("  λ " << c.eigenvalue << " saddles " << c.saddles << " valid " << c.valid << " E " << c.e_square);
+  BOOST_TEST(rectangles, "the band held no non-square candidate to choose against");
+  BOOST_CHECK_THROW(SQ::select_eigenfunction(m, ops, -1., 8), SQ::Invalid_input);
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -13,15 +13,22 @@
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_EIGENFUNCTION_SELECTION_H
 #define CGAL_SPECTRAL_QUADRANGULATION_EIGENFUNCTION_SELECTION_H
 
+#include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/Solver_traits.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
+#include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
 #include <CGAL/number_type_config.h>
 
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -89,6 +96,144 @@ inline Square_score square_score(const Discrete_operators& ops, const Eigen::Vec
   for(double e : E) S.mean += e / static_cast<double>(E.size());
   std::sort(E.begin(), E.end());
   S.p90 = E[static_cast<std::size_t>(std::floor(0.9 * static_cast<double>(E.size() - 1)))];
+  return S;
+}
+
+
+/// One candidate of the selection and its scores.
+struct Candidate_score
+{
+  double eigenvalue = 0;
+  std::size_t saddles = 0;        ///< of its simplified complex (= quasi-dual patches)
+  bool valid = false;             ///< its quasi-dual atlas is valid
+  double e_square = 0;            ///< mean E_square at its extrema (when valid)
+};
+
+/// The selected eigenfunction (Huang et al. 2008 §3.2) and the scores of every candidate.
+struct Eigenfunction_selection
+{
+  std::vector<Candidate_score> candidates;
+  std::size_t chosen = 0;                  ///< index in `candidates`
+  Eigen::VectorXd f;                       ///< the chosen eigenfunction (D-normalised)
+  Eigen::VectorXd field;                   ///< the field its complex was built on (f, amplitude-normalised)
+  double eigenvalue = 0, e_square = 0;
+  bool within_tolerance = false;           ///< its saddle count is within ±15 % of the target
+  std::optional<Quasi_dual_atlas> atlas;   ///< its atlas, with the subdivision asked for
+  double seconds_eigenfunctions = 0, seconds_scoring = 0;
+};
+
+namespace internal {
+
+// The complex of f cancelled down to about `target` saddles, without extrema of valence < 3; as
+// the removal takes saddles too, a complex left more than 10 % short is built again with the
+// shortfall added to the target (twice at most).
+template <class TriangleMesh, class NamedParameters>
+Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
+                                                     const NamedParameters& np)
+{
+  std::size_t aim = target;
+  for(int round = 0;; ++round)
+  {
+    Morse_smale_complex<TriangleMesh> msc(tm, f, np);
+    msc.simplify(1.0, aim);
+    msc.remove_low_valence_extrema(3);
+    if(10 * msc.saddles().size() >= 9 * target || round == 2) return msc;
+    aim += target - msc.saddles().size();
+  }
+}
+
+/// The columns of F divided by their local amplitude √(S f²), S the heat smoothing (D + tK)⁻¹D
+/// over a quarter wavelength (t = (2π/√λ)²/4, one factorization for the band). Eigenfunctions
+/// localize (with a sizing map of ½ on half a sphere 97 % of their energy sits in that half), and
+/// a persistence order then cancels every critical pair where the amplitude is low: on the
+/// normalised field the count follows the metric.
+template <class NamedParameters>
+Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen::MatrixXd& F, double lambda,
+                                     const NamedParameters& np)
+{
+  const double t = 0.25 * 4. * CGAL_PI * CGAL_PI / (std::max)(lambda, 1e-300);
+  Eigen::SparseMatrix<double> A = ops.mass_matrix() + t * ops.K;
+  auto solver = make_spd_solver(np);
+  solver.factor(A, "amplitude smoothing");
+  Eigen::MatrixXd G(F.rows(), F.cols());
+  for(Eigen::Index c = 0; c < F.cols(); ++c)
+  {
+    const Eigen::VectorXd energy = solver.solve(ops.D.cwiseProduct(F.col(c).cwiseProduct(F.col(c))));
+    const double floor = 1e-12 * energy.cwiseAbs().maxCoeff() + 1e-300;
+    G.col(c) = F.col(c).cwiseQuotient(energy.cwiseMax(floor).cwiseSqrt());
+  }
+  return G;
+}
+
+} // namespace internal
+
+/// Chooses the eigenfunction of (K, D) for a layout of about `patches` quads: a band of
+/// `candidates` eigenpairs near λ = 2π²P/A (A = Σ D_i: the sizing map counts); each simplified
+/// to P saddles (on the field divided by its local amplitude, so that the count follows the
+/// metric where eigenfunctions localize); among those with a valid quasi-dual atlas whose count is within ±15 % of P, the
+/// lowest mean E_square, else the nearest in count. The saddle count grows like λ, so a band
+/// whose counts all miss is re-centred at λ·P/count (twice at most).
+/// \param np optional `eigen_solver_traits`, index maps.
+/// 	hrows Invalid_input for a non-positive size, fewer than 2 candidates or a subdivision < 1.
+template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
+Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discrete_operators& ops, double patches,
+                                             std::size_t candidates, int subdivision = 1,
+                                             const NamedParameters& np = parameters::default_values(),
+                                             bool normalize_amplitude = true)
+{
+  typedef std::chrono::steady_clock Clock;
+  if(!(patches > 0) || !std::isfinite(patches)) throw Invalid_input("select_eigenfunction: the number of patches must be positive");
+  if(candidates < 2) throw Invalid_input("select_eigenfunction: at least 2 candidate eigenfunctions are needed");
+  if(subdivision < 1) throw Invalid_input("select_eigenfunction: the subdivision must be at least 1");
+  Eigenfunction_selection S;
+  const std::size_t target = static_cast<std::size_t>(std::lround(patches));
+  double sigma = eigenvalue_for_patches(ops.total_area, patches);
+  double best_score = std::numeric_limits<double>::infinity();
+  for(int attempt = 0; attempt < 3; ++attempt)
+  {
+    auto t = Clock::now();
+    const Eigen_band band = compute_eigen_band(ops, candidates, sigma, np);
+    S.seconds_eigenfunctions += std::chrono::duration<double>(Clock::now() - t).count();
+    t = Clock::now();
+    double nearest_count = 0, nearest_off = std::numeric_limits<double>::infinity();
+    const Eigen::MatrixXd fields = normalize_amplitude ? internal::amplitude_normalized(ops, band.vectors, sigma, np) : band.vectors;
+    for(std::size_t c = 0; c < band.size(); ++c)
+    {
+      Candidate_score C;
+      C.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
+      const Eigen::VectorXd f = band.vectors.col(static_cast<Eigen::Index>(c));
+      const Eigen::VectorXd g = fields.col(static_cast<Eigen::Index>(c));
+      const Morse_smale_complex<TriangleMesh> msc = internal::simplified_complex(tm, g, target, np);
+      C.saddles = msc.saddles().size();
+      Quasi_dual_atlas atlas(msc, subdivision);
+      C.valid = atlas.is_valid();
+      if(C.valid)
+      {
+        std::vector<std::size_t> extrema(msc.minima());
+        for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
+          if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
+        C.e_square = square_score(ops, f, extrema).mean;
+        const double off = std::abs(double(C.saddles) - patches) / patches;
+        if(off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
+        const double score = off <= 0.15 ? C.e_square : 1e6 * (1. + off);
+        if(score < best_score)
+        {
+          best_score = score;
+          S.chosen = S.candidates.size();
+          S.f = f;
+          S.field = g;
+          S.eigenvalue = C.eigenvalue;
+          S.e_square = C.e_square;
+          S.within_tolerance = off <= 0.15;
+          S.atlas = std::move(atlas);
+        }
+      }
+      S.candidates.push_back(C);
+    }
+    S.seconds_scoring += std::chrono::duration<double>(Clock::now() - t).count();
+    if(best_score < 1e6 || !(nearest_count > 0)) break;
+    sigma *= patches / nearest_count;
+  }
   return S;
 }
 
