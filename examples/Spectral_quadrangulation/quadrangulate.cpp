@@ -1,8 +1,10 @@
 // Quadrangulates a closed triangle mesh (default: CGAL's elephant) with the package's defaults
 // and writes the quads next to it as <stem>_quad.off, with a line of figures on stdout.
-// A first version of issue 7's tool: options other than the size are still to come.
+// A first version of issue 7's tool: more options are still to come.
 //
 // usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]
+//                      [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]
+//                      [--features ANGLE|none]
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -23,8 +25,11 @@ namespace SQP = CGAL::Spectral_quadrangulation::parameters;
 int main(int argc, char** argv)
 {
   std::vector<std::string> files;
-  double faces = 0, patches = 0;
+  double faces = 0, patches = 0, w1 = 0, w2 = 1.0, feature_angle = -1;
   int d = 3;
+  const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]\n"
+                      "                     [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]\n"
+                      "                     [--features ANGLE|none]\n";
   for(int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -36,7 +41,19 @@ int main(int argc, char** argv)
     if(arg == "--faces") faces = value();
     else if(arg == "--patches") patches = value();
     else if(arg == "--subdivision") d = static_cast<int>(value());
-    else if(arg == "--help") { std::cout << "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]\n"; return 0; }
+    else if(arg == "--orientation-weight") w1 = value();
+    else if(arg == "--alignment-weight") w2 = value();
+    else if(arg == "--direction" || arg == "--features")
+    {
+      if(a + 1 >= argc) { std::cerr << "quadrangulate: " << arg << " needs a value\n"; return 64; }
+      const std::string v = argv[a + 1];
+      if(arg == "--direction" && v == "none") { w1 = 0; ++a; }
+      else if(arg == "--direction" && v == "curvature") { if(w1 == 0) w1 = 0.5; ++a; }
+      else if(arg == "--features" && v == "none") { feature_angle = -1; ++a; }
+      else if(arg == "--features") feature_angle = value();
+      else { std::cerr << "quadrangulate: --direction takes curvature or none\n"; return 64; }
+    }
+    else if(arg == "--help") { std::cout << usage; return 0; }
     else if(!arg.empty() && arg[0] == '-') { std::cerr << "quadrangulate: unknown option " << arg << "\n"; return 64; }
     else files.push_back(arg);
   }
@@ -52,10 +69,15 @@ int main(int argc, char** argv)
   }
   try
   {
+    auto run = [&](const auto& np) {
+      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2);
+      return feature_angle >= 0 ? CGAL::spectral_quadrangulate(mesh, quads, np2.feature_angle(feature_angle))
+                                : CGAL::spectral_quadrangulate(mesh, quads, np2);
+    };
     SQ::Quadrangulation_report R;
-    if(patches > 0) R = CGAL::spectral_quadrangulate(mesh, quads, SQP::number_of_patches(patches).subdivision(d));
-    else if(faces > 0) R = CGAL::spectral_quadrangulate(mesh, quads, SQP::number_of_faces(faces).subdivision(d));
-    else R = CGAL::spectral_quadrangulate(mesh, quads, SQP::subdivision(d));
+    if(patches > 0) R = run(SQP::number_of_patches(patches));
+    else if(faces > 0) R = run(SQP::number_of_faces(faces));
+    else R = run(SQP::number_of_candidate_eigenfunctions(8));
     const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
     if(!CGAL::IO::write_polygon_mesh(output, quads, CGAL::parameters::stream_precision(17)))
     {
@@ -65,7 +87,11 @@ int main(int argc, char** argv)
     std::cout << input << ": " << R.input_vertices << " vertices → " << output << ": " << Q.quads << " quads, "
               << Q.irregular_interior << " irregular vertices, χ " << Q.euler_characteristic << (Q.closed ? ", closed" : "")
               << ", " << Q.inverted_quads << " inverted, angle deviation " << Q.angle_deviation_mean << "°, Hausdorff "
-              << 100 * Q.hausdorff_relative << " % of the diagonal; " << R.seconds_total << " s\n";
+              << 100 * Q.hausdorff_relative << " % of the diagonal; " << R.seconds_total << " s";
+    if(R.constrained)
+      std::cout << " (constrained: " << R.iterations << " iterations" << (R.constrained_layout ? "" : ", its layout not used")
+                << (R.feature_edges ? ", " + std::to_string(R.feature_edges) + " feature edges" : std::string()) << ")";
+    std::cout << "\n";
     return 0;
   }
   catch(const SQ::Invalid_input& e) { std::cerr << "quadrangulate: invalid input: " << e.what() << "\n"; return 1; }

@@ -7,17 +7,22 @@
 // them (E_square at the extrema, Huang et al. 2008 §3.2) among those whose quasi-dual atlas is
 // valid, the seamless parameterization over it, the d × d grid of every patch, a relaxation.
 //
-// First version: orientation, alignment, feature lines and node constraints (the constrained
-// eigenproblem of issue 4) are not in it yet, nor meshes with a border or several components;
-// those are refused with Invalid_input, never half done.
+// The selected eigenfunction is then twisted by the constrained eigenproblem (orientation along
+// the user's or the automatic cross field, alignment to feature lines, node constraints), and
+// the constrained field's layout replaces the selection's when it is valid and of the size asked.
+// Meshes with a border or several components are not handled yet: refused with Invalid_input,
+// never half done.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_H
 #define CGAL_SPECTRAL_QUADRANGULATION_H
 
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
+#include <CGAL/Spectral_quadrangulation/direction_field.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/feature_lines.h>
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
@@ -53,8 +58,15 @@ struct Quadrangulation_report
   std::size_t irregular_nodes = 0;            ///< nodes not met by 4 quads
   std::size_t parameterization_folds = 0;     ///< faces left folded after the untangling
   std::size_t unlocated_samples = 0;          ///< grid points no triangle covered
-  double seconds_operators = 0, seconds_eigenfunctions = 0, seconds_selection = 0, seconds_parameterization = 0,
-         seconds_extraction = 0, seconds_total = 0;
+  std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
+  bool constrained = false;                   ///< the constrained eigenproblem was solved
+  bool constrained_layout = false;            ///< and its field's layout was used (else the selection's)
+  std::size_t iterations = 0;                 ///< of the constrained eigenproblem
+  bool converged = false;
+  double orientation_energy = 0, alignment_energy = 0, residual_energy = 0; ///< of the field used
+  std::size_t direction_singularities = 0;    ///< of the automatic cross field
+  double seconds_operators = 0, seconds_direction_field = 0, seconds_eigenfunctions = 0, seconds_selection = 0,
+         seconds_constrained = 0, seconds_parameterization = 0, seconds_extraction = 0, seconds_total = 0;
 };
 
 namespace internal {
@@ -63,6 +75,20 @@ std::true_type named_parameters_test(const CGAL::Named_function_parameters<T, Ta
 std::false_type named_parameters_test(...);
 template <class T>
 struct is_named_parameters : decltype(named_parameters_test(static_cast<const T*>(nullptr))) {};
+
+// An edge → bool map over the edges' indices (feature edges detected or copied here).
+template <class EdgeIndexMap>
+struct Edge_flags
+{
+  typedef typename boost::property_traits<EdgeIndexMap>::key_type key_type;
+  typedef bool value_type;
+  typedef bool reference;
+  typedef boost::read_write_property_map_tag category;
+  std::shared_ptr<std::vector<char>> flag;
+  EdgeIndexMap index;
+  friend bool get(const Edge_flags& m, const key_type& e) { return (*m.flag)[get(m.index, e)] != 0; }
+  friend void put(const Edge_flags& m, const key_type& e, bool b) { (*m.flag)[get(m.index, e)] = b ? 1 : 0; }
+};
 
 inline double seconds_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b)
 {
@@ -82,6 +108,22 @@ inline double seconds_between(std::chrono::steady_clock::time_point a, std::chro
 ///   \cgalParamNBegin{subdivision} d, quads per patch side; default 3.\cgalParamNEnd
 ///   \cgalParamNBegin{number_of_candidate_eigenfunctions} eigenfunctions compared; default 8.\cgalParamNEnd
 ///   \cgalParamNBegin{sizing_map} vertex → relative edge length (> 0); default 1.\cgalParamNEnd
+///   \cgalParamNBegin{direction_map} vertex → `Vector_3`: the quads' edges follow it (projected
+///     to the tangent planes, as a cross field); default: the automatic cross field of
+///     `compute_direction_field()` (principal curvatures, smoothed, tangent to features).\cgalParamNEnd
+///   \cgalParamNBegin{direction_weight_map} vertex → weight ≥ 0 of the orientation there; default:
+///     the curvature anisotropy with the automatic field, 1 with a user field.\cgalParamNEnd
+///   \cgalParamNBegin{orientation_weight} w1 ≥ 0 (Huang et al. 2008 eq. 13); default 0.5 with a
+///     `direction_map`, else 0 (the automatic field is used only when w1 > 0 is asked).\cgalParamNEnd
+///   \cgalParamNBegin{alignment_weight} w2 ≥ 0; default 1.0.\cgalParamNEnd
+///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges the layout is aligned
+///     to; default: none, or the sharp edges when `feature_angle` is given.\cgalParamNEnd
+///   \cgalParamNBegin{feature_angle} dihedral angle (degrees) above which an edge is a feature
+///     (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
+///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
+///     field (eq. 16); default: none.\cgalParamNEnd
+///   \cgalParamNBegin{use_quasi_dual_complex} must be true (the default): the primal complex is
+///     not implemented.\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_point_map, index maps} as in CGAL.\cgalParamNEnd
 ///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
 /// \cgalNamedParamsEnd
@@ -120,9 +162,21 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   if(candidates < 2) internal::throw_invalid_input("at least 2 candidate eigenfunctions are needed");
   R.subdivision = d;
 
+  // orientation is on by default only with a user direction map: with the automatic field it
+  // halves the irregular nodes (knot1 188 → 61, rocker-arm 554 → 513) but the output does not
+  // follow the field yet (torus.off: 19° mean deviation of the quad edges, Hausdorff on knot1
+  // 2.0 → 6.1 %), so it is asked for explicitly
+  constexpr bool user_direction = !is_default_parameter<NPin, internal_np::direction_map_t>::value;
+  const double w1 = choose_parameter(get_parameter(np_in, internal_np::orientation_weight), user_direction ? 0.5 : 0.);
+  const double w2 = choose_parameter(get_parameter(np_in, internal_np::alignment_weight), 1.0);
+  if(!(w1 >= 0) || !(w2 >= 0) || !std::isfinite(w1) || !std::isfinite(w2))
+    internal::throw_invalid_input("the orientation and alignment weights must be finite and non-negative");
+  if(!choose_parameter(get_parameter(np_in, internal_np::use_quasi_dual_complex), true))
+    internal::throw_invalid_input("only the quasi-dual complex is implemented (use_quasi_dual_complex(false) is not)");
+
   // the operators check the mesh (and leave it untouched when they refuse it)
   auto t = Clock::now();
-  const Discrete_operators ops = compute_discrete_operators(tm, np_in);
+  Discrete_operators ops = compute_discrete_operators(tm, np_in);
   for(auto h : halfedges(tm))
     if(is_border(h, tm)) internal::throw_invalid_input("the mesh has a border: only closed meshes are handled yet");
   {
@@ -145,7 +199,53 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   // the vertices cannot be resolved by the mesh
   patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.1 * double(num_vertices(tm))));
   R.target_patches = patches;
+
+  // feature lines: the user's edge map, else CGAL's detection when `feature_angle` is given
+  const auto eim = internal::edge_index_map_of(tm, np_in);
+  internal::Edge_flags<std::decay_t<decltype(eim)>> flags{std::make_shared<std::vector<char>>(num_edges(tm), 0), eim};
+  Feature_lines lines;
+  if constexpr(!is_default_parameter<NPin, internal_np::edge_is_constrained_t>::value)
+  {
+    const auto user = get_parameter(np_in, internal_np::edge_is_constrained);
+    for(auto e : edges(tm)) put(flags, e, bool(get(user, e)));
+    lines = chain_feature_lines(tm, flags, np_in);
+  }
+  else if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
+    lines = detect_feature_lines(tm, double(get_parameter(np_in, internal_np::feature_angle)), flags, np_in);
+  R.feature_edges = lines.number_of_edges;
+  R.feature_corners = lines.corners.size();
+  std::vector<std::size_t> nodes;
+  if constexpr(!is_default_parameter<NPin, internal_np::node_vertices_t>::value)
+  {
+    const auto vim = CGAL::get_initialized_vertex_index_map(tm, np_in);
+    for(auto v : get_parameter(np_in, internal_np::node_vertices)) nodes.push_back(get(vim, v));
+  }
   R.seconds_operators = internal::seconds_between(t, Clock::now());
+
+  // orientation: the user's direction map (already in the frames), else the automatic cross field
+  Eigen::VectorXd orientation_weights;
+  if(!user_direction && w1 > 0)
+  {
+    t = Clock::now();
+    const Direction_field F = compute_direction_field(tm, parameters::combine(np_in, parameters::edge_is_constrained_map(flags)));
+    orient_frames(ops, F.angle);
+    orientation_weights = F.anisotropy;
+    R.direction_singularities = F.number_of_singularities;
+    R.seconds_direction_field = internal::seconds_between(t, Clock::now());
+  }
+  if constexpr(!is_default_parameter<NPin, internal_np::direction_weight_map_t>::value)
+  {
+    const auto wmap = get_parameter(np_in, internal_np::direction_weight_map);
+    const auto vim = CGAL::get_initialized_vertex_index_map(tm, np_in);
+    orientation_weights.resize(static_cast<Eigen::Index>(num_vertices(tm)));
+    for(auto v : vertices(tm))
+    {
+      const double w = double(get(wmap, v));
+      if(!(w >= 0) || !std::isfinite(w))
+        internal::throw_invalid_input("direction_weight_map gives " + std::to_string(w) + " at vertex " + std::to_string(get(vim, v)));
+      orientation_weights[static_cast<Eigen::Index>(get(vim, v))] = w;
+    }
+  }
 
   Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, candidates, d, np_in);
   R.candidates = selection.candidates.size();
@@ -157,9 +257,43 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
                                   " tried)");
   R.e_square = selection.e_square;
   R.eigenvalue = selection.eigenvalue;
+
+  // the constrained eigenproblem from the selected eigenfunction; its layout is used when valid
+  // and within ±15 % of the size (else the selection's, reported)
+  std::optional<Quasi_dual_atlas> constrained_atlas;
+  const bool align = w2 > 0 && lines.number_of_edges > 0;
+  if(w1 > 0 || align || !nodes.empty())
+  {
+    t = Clock::now();
+    Constrained_eigenproblem_options o;
+    o.orientation_weight = w1;
+    o.alignment_weight = align ? w2 : 0.;
+    o.frame_rotation = 0.25 * CGAL_PI;
+    o.orientation_weights = orientation_weights;
+    if(align) o.alignment = feature_alignment(tm, lines, np_in);
+    o.node_vertices = nodes;
+    const Constrained_eigenfunction C = solve_constrained_eigenproblem(ops, selection.eigenvalue, selection.f, o, np_in);
+    R.constrained = true;
+    R.iterations = C.iterations;
+    R.converged = C.converged;
+    const Eigen::VectorXd g = internal::amplitude_normalized(ops, Eigen::MatrixXd(C.f), selection.eigenvalue, np_in).col(0);
+    const Morse_smale_complex<TriangleMesh> msc =
+      internal::simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), np_in);
+    Quasi_dual_atlas candidate(msc, d);
+    if(candidate.is_valid() && std::abs(double(msc.saddles().size()) - patches) <= 0.15 * patches)
+    {
+      constrained_atlas = std::move(candidate);
+      R.constrained_layout = true;
+      R.orientation_energy = C.orientation_energy;
+      R.alignment_energy = C.alignment_energy;
+      R.residual_energy = C.residual_energy;
+    }
+    R.seconds_constrained = internal::seconds_between(t, Clock::now());
+  }
+
   t = Clock::now();
   R.candidate = selection.chosen;
-  const Quasi_dual_atlas& atlas = *selection.atlas;
+  const Quasi_dual_atlas& atlas = constrained_atlas ? *constrained_atlas : *selection.atlas;
   R.patches = atlas.number_of_quads();
   R.nodes = atlas.number_of_nodes();
   for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n) R.irregular_nodes += atlas.node_valence(n) != 4;

@@ -398,13 +398,11 @@ BOOST_AUTO_TEST_CASE(alignment_on_a_square_and_a_torus)
   }
 }
 
-BOOST_AUTO_TEST_CASE(real_meshes_converge_with_the_default_weights)
+// The automatic field as frames, quasi-dual rotation, w1 = 0.5, w2 = 1 on the sharp edges:
+// converged under the paper's rule within 50 iterations, and the field is better oriented.
+void check_default_weights_converge(const std::string& name, Mesh m, std::size_t max_iterations = 50)
 {
-  // the automatic field as frames, quasi-dual rotation, w1 = 0.5, w2 = 1 on the sharp edges:
-  // converged under the paper's rule within 50 iterations, and the field is better oriented
-  for(const char* name : {"elephant", "fandisk"})
   {
-    Mesh m = read(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
     SQ::Discrete_operators ops = SQ::compute_discrete_operators(m);
     auto ecm = m.add_property_map<Mesh::Edge_index, bool>("e:f", false).first;
     const SQ::Feature_lines L = SQ::detect_feature_lines(m, 60., ecm);
@@ -427,11 +425,26 @@ BOOST_AUTO_TEST_CASE(real_meshes_converge_with_the_default_weights)
                             << R.alignment_energy << ", residual " << R.residual_energy << ", " << R.seconds_factorization
                             << " + " << R.seconds_iteration << " s");
     BOOST_TEST(R.converged, name);
-    BOOST_TEST(R.iterations <= 50u, name);
+    BOOST_TEST(R.iterations <= max_iterations, name);
     const Eigen::VectorXd start = band.vectors.col(nearest);
     const double start_orient = (SQ::internal::penalty_rows(ops, band.values[nearest], o).orient * start).squaredNorm();
     BOOST_TEST(R.orientation_energy < start_orient, name << ": " << R.orientation_energy << " vs " << start_orient);
   }
+}
+
+BOOST_AUTO_TEST_CASE(real_meshes_converge_with_the_default_weights)
+{
+  for(const char* name : {"elephant", "fandisk"})
+    check_default_weights_converge(name, read(CGAL::data_file_path(std::string("meshes/") + name + ".off")));
+}
+
+BOOST_AUTO_TEST_CASE(shared_data)
+{
+  const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
+  BOOST_TEST_REQUIRE(dir != nullptr);
+  // (rocker-arm needs 63 iterations: the 50 of the issue are asked on elephant and fandisk)
+  for(const char* name : {"rocker-arm.off", "pegasus.off"})
+    check_default_weights_converge(name, read(std::string(dir) + "/" + name), 100);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_is_named)

@@ -789,6 +789,46 @@ BOOST_AUTO_TEST_CASE(polyhedron_works)
   }
 }
 
+BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
+{
+  // orientation along the automatic field, alignment to detected sharp edges, node vertices:
+  // the constrained eigenproblem runs and the output is still a closed quad mesh of the same χ
+  const Mesh knot = read(CGAL::data_file_path("meshes/knot1.off"));
+  Mesh fandisk = read(CGAL::data_file_path("meshes/fandisk.off"));
+  struct Case { const Mesh* m; bool features; };
+  for(const Case& c : {Case{&knot, false}, Case{&fandisk, true}})
+  {
+    Mesh q;
+    const SQ::Quadrangulation_report R =
+      c.features ? CGAL::spectral_quadrangulate(*c.m, q, SQP::orientation_weight(0.5).feature_angle(60.))
+                 : CGAL::spectral_quadrangulate(*c.m, q, SQP::orientation_weight(0.5));
+    BOOST_TEST(R.constrained);
+    BOOST_TEST(R.iterations >= 1u);
+    BOOST_TEST(R.iterations <= 100u);
+    if(c.features) BOOST_TEST(R.feature_edges > 100u);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, *c.m);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == R.input_euler);
+    BOOST_TEST(std::abs(double(R.patches) - R.target_patches) <= 0.15 * R.target_patches);
+    BOOST_TEST(50 * Qm.inverted_quads <= Qm.quads);
+    BOOST_TEST_MESSAGE((c.features ? "fandisk" : "knot1") << ": " << R.iterations << " iterations, layout used "
+                       << R.constrained_layout << ", " << Qm.irregular_interior << " irregular, Hausdorff "
+                       << Qm.hausdorff_relative << ", inverted " << Qm.inverted_quads);
+  }
+  // a user direction field turns orientation on by itself; nodes are accepted
+  Mesh ball = unit_sphere(3);
+  auto d = ball.add_property_map<Vertex, K::Vector_3>("v:d", K::Vector_3(0, 0, 1)).first;
+  Mesh q;
+  const std::vector<Vertex> nodes = {*ball.vertices().begin()};
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(ball, q, SQP::direction_map(d).node_vertices(nodes).number_of_patches(24));
+  BOOST_TEST(R.constrained);
+  BOOST_TEST(SQ::compute_quad_mesh_quality(q).closed);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::orientation_weight(-1.)), SQ::Invalid_input);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::use_quasi_dual_complex(false)), SQ::Invalid_input);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::feature_angle(400.)), SQ::Invalid_input);
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
 {
   Mesh empty, q;

@@ -143,7 +143,9 @@ Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, con
 }
 
 /// The columns of F divided by their local amplitude √(S f²), S the heat smoothing (D + tK)⁻¹D
-/// over a quarter wavelength (t = (2π/√λ)²/4, one factorization for the band). Eigenfunctions
+/// with t = 1.5 (2π/√λ)² (one factorization for the band). Less smoothing follows the field's
+/// own nodal pattern (t = ¼ (2π/√λ)²: sphere Hausdorff 1.4 → 2.8 %), more lets the localization
+/// back (t = 4 (2π/√λ)²: the sizing test's density ratio 6–7 instead of 4). Eigenfunctions
 /// localize (with a sizing map of ½ on half a sphere 97 % of their energy sits in that half), and
 /// a persistence order then cancels every critical pair where the amplitude is low: on the
 /// normalised field the count follows the metric.
@@ -151,7 +153,7 @@ template <class NamedParameters>
 Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen::MatrixXd& F, double lambda,
                                      const NamedParameters& np)
 {
-  const double t = 0.25 * 4. * CGAL_PI * CGAL_PI / (std::max)(lambda, 1e-300);
+  const double t = 1.5 * 4. * CGAL_PI * CGAL_PI / (std::max)(lambda, 1e-300);
   Eigen::SparseMatrix<double> A = ops.mass_matrix() + t * ops.K;
   auto solver = make_spd_solver(np);
   solver.factor(A, "amplitude smoothing");
