@@ -11,6 +11,9 @@
 //        one, seconds of layout, parameterization and extraction, and the quad mesh quality)
 //        benchmark_spectral_quadrangulation --atlas mesh [P] [d]   (stages 5–6 through the
 //          quasi-dual atlas on each of 8 candidates; one JSON line each)
+//        benchmark_spectral_quadrangulation --controls mesh [P]   (stage 2b: the selection of
+//          one eigenfunction among 8 for P patches (default n/9), the automatic cross field,
+//          feature detection at 60°, and the constrained eigenproblem with the default weights)
 //        benchmark_spectral_quadrangulation --quads-sphere level [d]   (the same stages on the
 //        cube layout of f = xyz on an icosphere of 10·4^level + 2 vertices)
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -19,6 +22,10 @@
 
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
+#include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
+#include <CGAL/Spectral_quadrangulation/direction_field.h>
+#include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
+#include <CGAL/Spectral_quadrangulation/feature_lines.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
@@ -41,6 +48,7 @@
 typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
 typedef CGAL::Surface_mesh<K::Point_3> Mesh;
 namespace SQ = CGAL::Spectral_quadrangulation;
+namespace SQP = CGAL::Spectral_quadrangulation::parameters;
 
 static double peak_memory_mb()
 {
@@ -165,6 +173,42 @@ int main(int argc, char** argv)
               << ",\"seconds_complex\":" << seconds_since(t0);
     quad_stages(mesh, msc, d, std::cout);
     std::cout << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
+    return 0;
+  }
+  if(std::string(argv[1]) == "--controls" && argc > 2)
+  {
+    Mesh mesh;
+    if(!CGAL::IO::read_polygon_mesh(argv[2], mesh)) return 1;
+    const double patches = argc > 3 ? std::atof(argv[3]) : double(mesh.number_of_vertices()) / 9.;
+    auto t0 = std::chrono::steady_clock::now();
+    SQ::Discrete_operators ops = SQ::compute_discrete_operators(mesh);
+    const double t_operators = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    auto ecm = mesh.add_property_map<Mesh::Edge_index, bool>("e:feature", false).first;
+    const SQ::Feature_lines L = SQ::detect_feature_lines(mesh, 60., ecm);
+    const SQ::Direction_field F = SQ::compute_direction_field(mesh, SQP::edge_is_constrained_map(ecm));
+    SQ::orient_frames(ops, F.angle);
+    const double t_field = seconds_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    const SQ::Eigenfunction_selection S = SQ::select_eigenfunction(mesh, ops, patches, 8, 3);
+    const double t_selection = seconds_since(t0);
+    if(!S.atlas) { std::cout << "{\"mesh\":\"" << argv[2] << "\",\"error\":\"no valid candidate\"}" << std::endl; return 2; }
+    t0 = std::chrono::steady_clock::now();
+    SQ::Constrained_eigenproblem_options o;
+    o.frame_rotation = 0.25 * CGAL_PI;
+    o.orientation_weights = F.anisotropy;
+    o.alignment = SQ::feature_alignment(mesh, L);
+    const SQ::Constrained_eigenfunction C = SQ::solve_constrained_eigenproblem(ops, S.eigenvalue, S.f, o);
+    const double t_constrained = seconds_since(t0);
+    std::cout << "{\"mesh\":\"" << argv[2] << "\",\"vertices\":" << mesh.number_of_vertices() << ",\"target_patches\":" << patches
+              << ",\"seconds_operators\":" << t_operators << ",\"seconds_direction_field\":" << t_field
+              << ",\"singularities\":" << F.number_of_singularities << ",\"feature_edges\":" << L.number_of_edges
+              << ",\"seconds_selection\":" << t_selection << ",\"seconds_selection_eigenfunctions\":" << S.seconds_eigenfunctions
+              << ",\"candidates\":" << S.candidates.size() << ",\"chosen_saddles\":" << S.candidates[S.chosen].saddles
+              << ",\"e_square\":" << S.e_square << ",\"seconds_constrained\":" << t_constrained
+              << ",\"seconds_constrained_factorization\":" << C.seconds_factorization << ",\"iterations\":" << C.iterations
+              << ",\"converged\":" << (C.converged ? "true" : "false") << ",\"peak_memory_mb\":" << peak_memory_mb() << "}"
+              << std::endl;
     return 0;
   }
   if(std::string(argv[1]) == "--atlas" && argc > 2)

@@ -3,6 +3,9 @@
 // (flat torus Figure 2, sphere xyz) and on the complexes of random smooth fields.
 #define BOOST_TEST_MODULE quadrangulation
 #include <boost/test/unit_test.hpp>
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/global_control.h>
+#endif
 
 #include "test_fields.h"
 
@@ -827,6 +830,32 @@ BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::orientation_weight(-1.)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::use_quasi_dual_complex(false)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::feature_angle(400.)), SQ::Invalid_input);
+}
+
+BOOST_AUTO_TEST_CASE(same_output_whatever_the_thread_count)
+{
+  // the candidates are scored in parallel with TBB and chosen in band order: bit-identical output
+  const Mesh m = read(CGAL::data_file_path("meshes/knot1.off"));
+  auto run = [&] {
+    Mesh q;
+    CGAL::spectral_quadrangulate(m, q, SQP::number_of_patches(150));
+    return q;
+  };
+  const Mesh a = run();
+#ifdef CGAL_LINKED_WITH_TBB
+  Mesh b;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    b = run();
+  }
+#else
+  const Mesh b = run();
+#endif
+  BOOST_TEST_REQUIRE(a.number_of_vertices() == b.number_of_vertices());
+  BOOST_TEST_REQUIRE(a.number_of_faces() == b.number_of_faces());
+  std::size_t different = 0;
+  for(auto v : a.vertices()) different += !(a.point(v) == b.point(v));
+  BOOST_TEST(different == 0u);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)

@@ -24,6 +24,10 @@
 
 #include <Eigen/Core>
 
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/parallel_for.h>
+#endif
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -199,35 +203,47 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
     t = Clock::now();
     double nearest_count = 0, nearest_off = std::numeric_limits<double>::infinity();
     const Eigen::MatrixXd fields = normalize_amplitude ? internal::amplitude_normalized(ops, band.vectors, sigma, np) : band.vectors;
-    for(std::size_t c = 0; c < band.size(); ++c)
-    {
-      Candidate_score C;
+    // candidates are scored independently (in parallel with TBB), then chosen in band order
+    std::vector<Candidate_score> scores(band.size());
+    std::vector<std::optional<Quasi_dual_atlas>> atlases(band.size());
+    auto score = [&](std::size_t c) {
+      Candidate_score& C = scores[c];
       C.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
-      const Eigen::VectorXd f = band.vectors.col(static_cast<Eigen::Index>(c));
       const Eigen::VectorXd g = fields.col(static_cast<Eigen::Index>(c));
       const Morse_smale_complex<TriangleMesh> msc = internal::simplified_complex(tm, g, target, np);
       C.saddles = msc.saddles().size();
       Quasi_dual_atlas atlas(msc, subdivision);
       C.valid = atlas.is_valid();
+      if(!C.valid) return;
+      std::vector<std::size_t> extrema(msc.minima());
+      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
+        if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
+      C.e_square = square_score(ops, band.vectors.col(static_cast<Eigen::Index>(c)), extrema).mean;
+      atlases[c] = std::move(atlas);
+    };
+#ifdef CGAL_LINKED_WITH_TBB
+    tbb::parallel_for(std::size_t(0), band.size(), score);
+#else
+    for(std::size_t c = 0; c < band.size(); ++c) score(c);
+#endif
+    for(std::size_t c = 0; c < band.size(); ++c)
+    {
+      const Candidate_score& C = scores[c];
       if(C.valid)
       {
-        std::vector<std::size_t> extrema(msc.minima());
-        for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
-          if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
-        C.e_square = square_score(ops, f, extrema).mean;
         const double off = std::abs(double(C.saddles) - patches) / patches;
         if(off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
-        const double score = off <= 0.15 ? C.e_square : 1e6 * (1. + off);
-        if(score < best_score)
+        const double value = off <= 0.15 ? C.e_square : 1e6 * (1. + off);
+        if(value < best_score)
         {
-          best_score = score;
+          best_score = value;
           S.chosen = S.candidates.size();
-          S.f = f;
-          S.field = g;
+          S.f = band.vectors.col(static_cast<Eigen::Index>(c));
+          S.field = fields.col(static_cast<Eigen::Index>(c));
           S.eigenvalue = C.eigenvalue;
           S.e_square = C.e_square;
           S.within_tolerance = off <= 0.15;
-          S.atlas = std::move(atlas);
+          S.atlas = std::move(atlases[c]);
         }
       }
       S.candidates.push_back(C);
