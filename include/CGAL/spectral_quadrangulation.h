@@ -30,6 +30,9 @@
 
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/boost/graph/Face_filtered_graph.h>
+#include <CGAL/boost/graph/copy_face_graph.h>
 
 #include <chrono>
 #include <cmath>
@@ -47,6 +50,7 @@ struct Quadrangulation_report
 {
   std::size_t input_vertices = 0, input_faces = 0;
   long input_euler = 0;
+  std::size_t components = 1;                 ///< quadrangulated one by one
   std::size_t output_vertices = 0, output_faces = 0;
   int subdivision = 0;
   double target_patches = 0;                  ///< from the requested size
@@ -96,49 +100,12 @@ inline double seconds_between(std::chrono::steady_clock::time_point a, std::chro
 }
 } // namespace internal
 
-/// Quadrangulates the closed, connected triangle mesh `tm` into `qm` (a model of
-/// `MutableFaceGraph`, cleared first; written only when the whole result is valid).
-///
-/// \cgalNamedParamsBegin
-///   \cgalParamNBegin{number_of_faces} output quads wanted; default: the number of input
-///     vertices (as in Huang et al. 2008, Table 1). At most one of `number_of_faces`,
-///     `number_of_patches`, `target_edge_length` may be given.\cgalParamNEnd
-///   \cgalParamNBegin{number_of_patches} layout patches wanted (output quads / d²).\cgalParamNEnd
-///   \cgalParamNBegin{target_edge_length} output edge length wanted.\cgalParamNEnd
-///   \cgalParamNBegin{subdivision} d, quads per patch side; default 3.\cgalParamNEnd
-///   \cgalParamNBegin{number_of_candidate_eigenfunctions} eigenfunctions compared; default 8.\cgalParamNEnd
-///   \cgalParamNBegin{sizing_map} vertex → relative edge length (> 0); default 1.\cgalParamNEnd
-///   \cgalParamNBegin{direction_map} vertex → `Vector_3`: the quads' edges follow it (projected
-///     to the tangent planes, as a cross field); default: the automatic cross field of
-///     `compute_direction_field()` (principal curvatures, smoothed, tangent to features).\cgalParamNEnd
-///   \cgalParamNBegin{direction_weight_map} vertex → weight ≥ 0 of the orientation there; default:
-///     the curvature anisotropy with the automatic field, 1 with a user field.\cgalParamNEnd
-///   \cgalParamNBegin{orientation_weight} w1 ≥ 0 (Huang et al. 2008 eq. 13); default 0.5 with a
-///     `direction_map`, else 0 (the automatic field is used only when w1 > 0 is asked).\cgalParamNEnd
-///   \cgalParamNBegin{alignment_weight} w2 ≥ 0; default 1.0.\cgalParamNEnd
-///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges the layout is aligned
-///     to; default: none, or the sharp edges when `feature_angle` is given.\cgalParamNEnd
-///   \cgalParamNBegin{feature_angle} dihedral angle (degrees) above which an edge is a feature
-///     (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
-///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
-///     field (eq. 16); default: none.\cgalParamNEnd
-///   \cgalParamNBegin{use_quasi_dual_complex} must be true (the default): the primal complex is
-///     not implemented.\cgalParamNEnd
-///   \cgalParamNBegin{vertex_point_map, index maps} as in CGAL.\cgalParamNEnd
-///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
-/// \cgalNamedParamsEnd
-/// `np_out` may give the output's `vertex_point_map`.
-/// \throws Invalid_input for a mesh the operators refuse (empty, not triangle, non-manifold,
-///   degenerate, non-finite), a mesh with a border or several components, conflicting or
-///   non-positive sizes, a subdivision below 1, fewer than 2 candidates.
-/// \throws Quadrangulation_failure when no candidate gives a valid layout, or the quads do not
-///   form a polygon mesh. `qm` is then untouched.
-template <class TriangleMesh, class QuadMesh, class NPin = parameters::Default_named_parameters,
-          class NPout = parameters::Default_named_parameters,
-          std::enable_if_t<!internal::is_named_parameters<QuadMesh>::value, int> = 0>
-Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& qm,
-                                              const NPin& np_in = parameters::default_values(),
-                                              const NPout& np_out = parameters::default_values())
+namespace internal {
+
+// One connected component; `share` of the requested number of faces or patches goes to it.
+template <class TriangleMesh, class QuadMesh, class NPin, class NPout>
+Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh& qm, const NPin& np_in,
+                                               const NPout& np_out, double share)
 {
   using parameters::choose_parameter;
   using parameters::get_parameter;
@@ -176,28 +143,22 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
 
   // the operators check the mesh (and leave it untouched when they refuse it)
   auto t = Clock::now();
-  Discrete_operators ops = compute_discrete_operators(tm, np_in);
+  Discrete_operators ops = Spectral_quadrangulation::compute_discrete_operators(tm, np_in);
   for(auto h : halfedges(tm))
     if(is_border(h, tm)) internal::throw_invalid_input("the mesh has a border: only closed meshes are handled yet");
-  {
-    const auto fim = CGAL::get_initialized_face_index_map(tm, np_in);
-    std::vector<std::size_t> component(num_faces(tm));
-    const std::size_t count = Polygon_mesh_processing::connected_components(
-      tm, boost::make_iterator_property_map(component.begin(), fim), CGAL::parameters::face_index_map(fim));
-    if(count != 1)
-      internal::throw_invalid_input("the mesh has " + std::to_string(count) + " components: only one is handled yet");
-  }
   double patches;
   if constexpr(!is_default_parameter<NPin, internal_np::number_of_patches_t>::value)
-    patches = double(get_parameter(np_in, internal_np::number_of_patches));
+    patches = share * double(get_parameter(np_in, internal_np::number_of_patches));
   else if constexpr(!is_default_parameter<NPin, internal_np::target_edge_length_t>::value)
     patches = patches_for_edge_length(ops.total_area, double(get_parameter(np_in, internal_np::target_edge_length)), d);
   else
-    patches = patches_for_faces(double(choose_parameter(get_parameter(np_in, internal_np::number_of_faces), double(num_vertices(tm)))), d);
+    patches = patches_for_faces(is_default_parameter<NPin, internal_np::number_of_faces_t>::value
+                                  ? double(num_vertices(tm))
+                                  : share * double(choose_parameter(get_parameter(np_in, internal_np::number_of_faces), 1.)), d);
   if(!(patches > 0) || !std::isfinite(patches)) internal::throw_invalid_input("the requested size must be positive and finite");
-  // fewer than a cube's six patches has no quad layout of a closed surface; more than a tenth of
-  // the vertices cannot be resolved by the mesh
-  patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.1 * double(num_vertices(tm))));
+  // fewer than a cube's six patches has no quad layout of a closed surface; more than one per
+  // eight vertices cannot be resolved by the mesh (a tenth capped the default d = 3 at 0.9 V faces)
+  patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.125 * double(num_vertices(tm))));
   R.target_patches = patches;
 
   // feature lines: the user's edge map, else CGAL's detection when `feature_angle` is given
@@ -313,6 +274,159 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   R.output_vertices = num_vertices(qm);
   R.output_faces = num_faces(qm);
   R.seconds_total = internal::seconds_between(start, Clock::now());
+  return R;
+}
+
+} // namespace internal
+
+/// Quadrangulates the closed triangle mesh `tm` into `qm` (a model of
+/// `MutableFaceGraph`, cleared first; written only when the whole result is valid).
+///
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{number_of_faces} output quads wanted; default: the number of input
+///     vertices (as in Huang et al. 2008, Table 1). At most one of `number_of_faces`,
+///     `number_of_patches`, `target_edge_length` may be given.\cgalParamNEnd
+///   \cgalParamNBegin{number_of_patches} layout patches wanted (output quads / d²).\cgalParamNEnd
+///   \cgalParamNBegin{target_edge_length} output edge length wanted.\cgalParamNEnd
+///   \cgalParamNBegin{subdivision} d, quads per patch side; default 3.\cgalParamNEnd
+///   \cgalParamNBegin{number_of_candidate_eigenfunctions} eigenfunctions compared; default 8.\cgalParamNEnd
+///   \cgalParamNBegin{sizing_map} vertex → relative edge length (> 0); default 1.\cgalParamNEnd
+///   \cgalParamNBegin{direction_map} vertex → `Vector_3`: the quads' edges follow it (projected
+///     to the tangent planes, as a cross field); default: the automatic cross field of
+///     `compute_direction_field()` (principal curvatures, smoothed, tangent to features).\cgalParamNEnd
+///   \cgalParamNBegin{direction_weight_map} vertex → weight ≥ 0 of the orientation there; default:
+///     the curvature anisotropy with the automatic field, 1 with a user field.\cgalParamNEnd
+///   \cgalParamNBegin{orientation_weight} w1 ≥ 0 (Huang et al. 2008 eq. 13); default 0.5 with a
+///     `direction_map`, else 0 (the automatic field is used only when w1 > 0 is asked).\cgalParamNEnd
+///   \cgalParamNBegin{alignment_weight} w2 ≥ 0; default 1.0.\cgalParamNEnd
+///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges the layout is aligned
+///     to; default: none, or the sharp edges when `feature_angle` is given.\cgalParamNEnd
+///   \cgalParamNBegin{feature_angle} dihedral angle (degrees) above which an edge is a feature
+///     (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
+///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
+///     field (eq. 16); default: none.\cgalParamNEnd
+///   \cgalParamNBegin{use_quasi_dual_complex} must be true (the default): the primal complex is
+///     not implemented.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_point_map, index maps} as in CGAL.\cgalParamNEnd
+///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
+/// \cgalNamedParamsEnd
+/// `np_out` may give the output's `vertex_point_map`.
+/// \throws Invalid_input for a mesh the operators refuse (empty, not triangle, non-manifold,
+///   degenerate, non-finite), a mesh with a border, several components together with per-element
+///   maps or index maps in `np_in` (each component is otherwise quadrangulated on its own, the
+///   requested size shared by area), conflicting or
+///   non-positive sizes, a subdivision below 1, fewer than 2 candidates.
+/// \throws Quadrangulation_failure when no candidate gives a valid layout, or the quads do not
+///   form a polygon mesh. `qm` is then untouched.
+template <class TriangleMesh, class QuadMesh, class NPin = parameters::Default_named_parameters,
+          class NPout = parameters::Default_named_parameters,
+          std::enable_if_t<!internal::is_named_parameters<QuadMesh>::value, int> = 0>
+Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& qm,
+                                              const NPin& np_in = parameters::default_values(),
+                                              const NPout& np_out = parameters::default_values())
+{
+  using parameters::is_default_parameter;
+  const auto fim = CGAL::get_initialized_face_index_map(tm, np_in);
+  std::vector<std::size_t> component(num_faces(tm));
+  const std::size_t count =
+    num_faces(tm) == 0 ? 1
+                       : Polygon_mesh_processing::connected_components(
+                           tm, boost::make_iterator_property_map(component.begin(), fim), CGAL::parameters::face_index_map(fim));
+  if(count == 1) return internal::quadrangulate_component(tm, qm, np_in, np_out, 1.);
+
+  // several components: each copied out and quadrangulated alone (same types: no new
+  // instantiation), the quads gathered, `qm` written at the end only
+  constexpr bool per_element_maps =
+    !is_default_parameter<NPin, internal_np::vertex_point_t>::value || !is_default_parameter<NPin, internal_np::vertex_index_t>::value ||
+    !is_default_parameter<NPin, internal_np::face_index_t>::value || !is_default_parameter<NPin, internal_np::sizing_map_t>::value ||
+    !is_default_parameter<NPin, internal_np::direction_map_t>::value ||
+    !is_default_parameter<NPin, internal_np::direction_weight_map_t>::value ||
+    !is_default_parameter<NPin, internal_np::edge_is_constrained_t>::value ||
+    !is_default_parameter<NPin, internal_np::node_vertices_t>::value ||
+    !is_default_parameter<NPin, internal_np::edge_length_map_t>::value;
+  if(per_element_maps)
+    internal::throw_invalid_input("the mesh has " + std::to_string(count) +
+                                  " components: per-element maps (points, indices, sizes, directions, features, nodes) are "
+                                  "only handled on a connected mesh yet");
+  // the operators check the whole mesh first, so that a bad element is named in the input's numbering
+  compute_discrete_operators(tm, np_in);
+  std::vector<std::vector<typename boost::graph_traits<TriangleMesh>::face_descriptor>> faces_of(count);
+  std::vector<double> area(count, 0.);
+  for(auto f : faces(tm))
+  {
+    const std::size_t c = component[get(fim, f)];
+    faces_of[c].push_back(f);
+    area[c] += CGAL::to_double(Polygon_mesh_processing::face_area(f, tm));
+  }
+  double total = 0;
+  for(double a : area) total += a;
+  QuadMesh gathered;
+  Quadrangulation_report R;
+  R.input_vertices = num_vertices(tm);
+  R.input_faces = num_faces(tm);
+  R.input_euler = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) + static_cast<long>(num_faces(tm));
+  double largest = -1;
+  for(std::size_t c = 0; c < count; ++c)
+  {
+    TriangleMesh part;
+    const CGAL::Face_filtered_graph<TriangleMesh> filtered(tm, faces_of[c]);
+    CGAL::copy_face_graph(filtered, part);
+    QuadMesh quads;
+    Quadrangulation_report P;
+    try
+    {
+      P = internal::quadrangulate_component(part, quads, np_in, parameters::default_values(), area[c] / total);
+    }
+    catch(const Invalid_input& e)
+    {
+      throw Invalid_input("component " + std::to_string(c) + " (" + std::to_string(faces_of[c].size()) + " faces): " + e.what());
+    }
+    catch(const Quadrangulation_failure& e)
+    {
+      throw Quadrangulation_failure("component " + std::to_string(c) + " (" + std::to_string(faces_of[c].size()) +
+                                    " faces): " + e.what());
+    }
+    CGAL::copy_face_graph(quads, gathered);
+    if(area[c] > largest)   // the chosen eigenfunction, layout and subdivision of the largest part
+    {
+      largest = area[c];
+      R.subdivision = P.subdivision;
+      R.eigenvalue = P.eigenvalue;
+      R.e_square = P.e_square;
+      R.candidate = P.candidate;
+      R.constrained = P.constrained;
+      R.constrained_layout = P.constrained_layout;
+      R.iterations = P.iterations;
+      R.converged = P.converged;
+    }
+    R.target_patches += P.target_patches;
+    R.candidates += P.candidates;
+    R.valid_candidates += P.valid_candidates;
+    R.patches += P.patches;
+    R.nodes += P.nodes;
+    R.irregular_nodes += P.irregular_nodes;
+    R.parameterization_folds += P.parameterization_folds;
+    R.unlocated_samples += P.unlocated_samples;
+    R.feature_edges += P.feature_edges;
+    R.feature_corners += P.feature_corners;
+    R.direction_singularities += P.direction_singularities;
+    R.orientation_energy += P.orientation_energy;
+    R.alignment_energy += P.alignment_energy;
+    R.residual_energy += P.residual_energy;
+    R.seconds_operators += P.seconds_operators;
+    R.seconds_direction_field += P.seconds_direction_field;
+    R.seconds_eigenfunctions += P.seconds_eigenfunctions;
+    R.seconds_selection += P.seconds_selection;
+    R.seconds_constrained += P.seconds_constrained;
+    R.seconds_parameterization += P.seconds_parameterization;
+    R.seconds_extraction += P.seconds_extraction;
+    R.seconds_total += P.seconds_total;
+  }
+  R.components = count;
+  CGAL::clear(qm);
+  CGAL::copy_face_graph(gathered, qm, parameters::default_values(), np_out);
+  R.output_vertices = num_vertices(qm);
+  R.output_faces = num_faces(qm);
   return R;
 }
 

@@ -858,6 +858,37 @@ BOOST_AUTO_TEST_CASE(same_output_whatever_the_thread_count)
   BOOST_TEST(different == 0u);
 }
 
+BOOST_AUTO_TEST_CASE(several_components_one_by_one)
+{
+  // a sphere and a torus of very different sizes in one mesh: each quadrangulated alone, χ kept
+  // per component (2 + 0), faces ≈ vertices overall, the size asked shared by area
+  Mesh both = unit_sphere(4);
+  Mesh ring = torus(120, 48, 3., 1.);
+  for(auto v : ring.vertices()) ring.point(v) = ring.point(v) + K::Vector_3(10, 0, 0);
+  CGAL::copy_face_graph(ring, both);
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(both, q);
+  BOOST_TEST(R.components == 2u);
+  BOOST_TEST_MESSAGE("patches " << R.patches << " of " << R.target_patches << ", d " << R.subdivision);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, both);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 2);
+  std::vector<std::size_t> component(q.number_of_faces());
+  const std::size_t parts = CGAL::Polygon_mesh_processing::connected_components(
+    q, CGAL::make_property_map(component));
+  BOOST_TEST(parts == 2u);
+  BOOST_TEST(std::abs(double(Qm.quads) - double(both.number_of_vertices())) <= 0.15 * double(both.number_of_vertices()),
+             Qm.quads << " quads for " << both.number_of_vertices() << " vertices");
+  Mesh q2;
+  const SQ::Quadrangulation_report R2 = CGAL::spectral_quadrangulate(both, q2, SQP::number_of_faces(3000));
+  BOOST_TEST(std::abs(double(q2.number_of_faces()) - 3000.) <= 0.15 * 3000., q2.number_of_faces() << " faces for 3000");
+  BOOST_TEST(R2.components == 2u);
+  // in place: the same
+  CGAL::spectral_quadrangulate(both);
+  BOOST_TEST(both.number_of_faces() == q.number_of_faces());
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
 {
   Mesh empty, q;
@@ -871,7 +902,8 @@ BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
   Mesh two = unit_sphere(2), other = unit_sphere(2);
   for(auto v : other.vertices()) other.point(v) = other.point(v) + K::Vector_3(5, 0, 0);
   CGAL::copy_face_graph(other, two);
-  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(two, q), SQ::Invalid_input);
+  auto size = two.add_property_map<Vertex, double>("v:size", 1.).first;
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(two, q, SQP::sizing_map(size)), SQ::Invalid_input);   // not with several components yet
   const Mesh ball = unit_sphere(3);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_patches(20).number_of_faces(100)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::subdivision(0)), SQ::Invalid_input);

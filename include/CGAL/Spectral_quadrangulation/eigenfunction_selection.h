@@ -177,7 +177,7 @@ Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen:
 /// `candidates` eigenpairs near λ = 2π²P/A (A = Σ D_i: the sizing map counts); each simplified
 /// to P saddles (on the field divided by its local amplitude, so that the count follows the
 /// metric where eigenfunctions localize); among those with a valid quasi-dual atlas whose count is within ±15 % of P, the
-/// lowest mean E_square, else the nearest in count. The saddle count grows like λ, so a band
+/// lowest mean E_square + 4 × (relative miss in count), else the nearest in count. The saddle count grows like λ, so a band
 /// whose counts all miss is re-centred at λ·P/count (twice at most).
 /// \param np optional `eigen_solver_traits`, index maps.
 /// 	hrows Invalid_input for a non-positive size, fewer than 2 candidates or a subdivision < 1.
@@ -233,7 +233,8 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       {
         const double off = std::abs(double(C.saddles) - patches) / patches;
         if(off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
-        const double value = off <= 0.15 ? C.e_square : 1e6 * (1. + off);
+        // the squarest within the tolerance, a miss in size costing like a little squareness
+        const double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
         if(value < best_score)
         {
           best_score = value;
