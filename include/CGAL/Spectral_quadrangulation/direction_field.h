@@ -259,18 +259,12 @@ template <class TriangleMesh, class VectorMap, class NamedParameters = parameter
 void direction_field_vectors(const TriangleMesh& tm, const Direction_field& F, VectorMap vector_map,
                              const NamedParameters& np = parameters::default_values())
 {
-  using parameters::choose_parameter;
-  using parameters::get_parameter;
   typedef typename boost::property_traits<VectorMap>::value_type Vector_3;
-  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point),
-                                    CGAL::get_const_property_map(CGAL::vertex_point, tm));
   const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
-  const internal::Point_geometry<TriangleMesh, std::decay_t<decltype(vpm)>> geometry(tm, vpm);
-  const internal::Vertex_umbrellas U = internal::make_vertex_umbrellas(tm, vim, geometry);
+  std::vector<Eigen::Vector3d> P;
+  const internal::Vertex_umbrellas U = internal::point_umbrellas(tm, np, &P);
   if(static_cast<std::size_t>(F.angle.size()) != U.size())
     throw Invalid_input("direction_field_vectors: the field does not belong to this mesh");
-  std::vector<Eigen::Vector3d> P(U.size());
-  for(auto v : vertices(tm)) P[get(vim, v)] = internal::to_eigen(geometry.point(v));
   for(auto v : vertices(tm))
   {
     const std::size_t i = get(vim, v), b = U.begin(i), m = U.valence(i);

@@ -510,6 +510,31 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm, const Vert
 
 } // namespace internal
 
+namespace internal {
+
+/// The umbrellas of `tm` from its points (the `vertex_point_map` of `np`) and the points, for
+/// the stages that need the embedding rather than a metric (direction fields, feature frames).
+template <class TriangleMesh, class NamedParameters>
+Vertex_umbrellas point_umbrellas(const TriangleMesh& tm, const NamedParameters& np, std::vector<Eigen::Vector3d>* points = nullptr)
+{
+  const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
+                                                CGAL::get_const_property_map(CGAL::vertex_point, tm));
+  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+  const Point_geometry<TriangleMesh, std::decay_t<decltype(vpm)>> geometry(tm, vpm);
+  if(points)
+  {
+    points->resize(num_vertices(tm));
+    for(auto v : vertices(tm))
+    {
+      const auto p = geometry.point(v);
+      (*points)[get(vim, v)] = Eigen::Vector3d(p[0], p[1], p[2]);
+    }
+  }
+  return make_vertex_umbrellas(tm, vim, geometry);
+}
+
+} // namespace internal
+
 /// Computes stage 1 on a triangle mesh.
 ///
 /// \tparam TriangleMesh a model of `FaceListGraph` (pure triangle, manifold, possibly with border)

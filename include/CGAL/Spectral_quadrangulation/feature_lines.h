@@ -127,13 +127,7 @@ template <class TriangleMesh, class NamedParameters = parameters::Default_named_
 Feature_alignment feature_alignment(const TriangleMesh& tm, const Feature_lines& L,
                                     const NamedParameters& np = parameters::default_values())
 {
-  using parameters::choose_parameter;
-  using parameters::get_parameter;
-  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point),
-                                    CGAL::get_const_property_map(CGAL::vertex_point, tm));
-  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
-  const internal::Point_geometry<TriangleMesh, std::decay_t<decltype(vpm)>> geometry(tm, vpm);
-  const internal::Vertex_umbrellas U = internal::make_vertex_umbrellas(tm, vim, geometry);
+  const internal::Vertex_umbrellas U = internal::point_umbrellas(tm, np);
   if(L.degree.size() != U.size()) throw Invalid_input("feature_alignment: the feature lines do not belong to this mesh");
   std::vector<std::complex<double>> line(U.size(), 0.);
   std::vector<double> element(U.size(), 0.);
