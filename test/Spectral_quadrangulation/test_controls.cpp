@@ -251,6 +251,38 @@ BOOST_AUTO_TEST_CASE(orientation_on_the_flat_torus)
   BOOST_TEST(off_axis == 0u);
 }
 
+BOOST_AUTO_TEST_CASE(quasi_dual_orientation_on_the_flat_torus)
+{
+  // quasi-dual frames (d turned by π/4): c_u'v' = ½(c_vv − c_uu) vanishes on the products of the
+  // (5,5) space (squares whose quasi-dual edges follow d = e_x), not on (1,7) or (7,1): from a mix
+  // of the λ = 50 cluster the solution lies in the (5,5) space, and its complex is the product's
+  // 2·5 × 2·5 pattern of 100 saddles
+  const int N = 64;
+  const double h = 2 * pi / N;
+  const SQ::Discrete_operators ops = flat_torus_with_direction(N, 0.);
+  Eigen::VectorXd start(N * N);
+  Eigen::MatrixXd B(N * N, 4);
+  for(int v = 0; v < N * N; ++v)
+  {
+    const double x = (v % N) * h, y = (v / N) * h;
+    start[v] = std::cos(5 * x) * std::cos(5 * y + 0.3) + std::cos(x) * std::cos(7 * y) + 0.7 * std::cos(7 * x + 1) * std::cos(y);
+    B(v, 0) = std::cos(5 * x) * std::cos(5 * y);
+    B(v, 1) = std::cos(5 * x) * std::sin(5 * y);
+    B(v, 2) = std::sin(5 * x) * std::cos(5 * y);
+    B(v, 3) = std::sin(5 * x) * std::sin(5 * y);
+  }
+  SQ::Constrained_eigenproblem_options o;
+  o.frame_rotation = pi / 4;
+  const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, 50., start, o);
+  BOOST_TEST(R.converged);
+  BOOST_TEST(outside_span(B, R.f) < 1e-6, "outside " << outside_span(B, R.f));
+  BOOST_TEST(outside_span(B, start) > 0.5);
+  const Mesh m = flat_torus(N, N, h);
+  const SQ::Morse_smale_complex<Mesh> msc(m, R.f);
+  BOOST_TEST(msc.saddles().size() == 100u);
+  BOOST_TEST(msc.number_of_maxima() + msc.number_of_minima() == 100u);
+}
+
 BOOST_AUTO_TEST_CASE(orientation_angle_decreases_with_the_weight)
 {
   // H08 Figure 9 / T3.4: with d at 20° and 45° no eigenfunction of λ = 25 is oriented; the mean
