@@ -4,7 +4,7 @@
 //
 // usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]
 //                      [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]
-//                      [--features ANGLE|none]
+//                      [--features ANGLE|none] [--report FILE.json] [--quiet]
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -13,6 +13,9 @@
 #include <CGAL/spectral_quadrangulation.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
 
+#include <sys/resource.h>
+
+#include <fstream>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -22,14 +25,23 @@ typedef CGAL::Surface_mesh<K::Point_3> Mesh;
 namespace SQ = CGAL::Spectral_quadrangulation;
 namespace SQP = CGAL::Spectral_quadrangulation::parameters;
 
+static double peak_memory_mb()
+{
+  rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return double(usage.ru_maxrss) / 1024.;   // kilobytes on Linux
+}
+
 int main(int argc, char** argv)
 {
   std::vector<std::string> files;
+  std::string report_file;
+  bool quiet = false;
   double faces = 0, patches = 0, w1 = 0, w2 = 1.0, feature_angle = -1;
   int d = 3;
   const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]\n"
                       "                     [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]\n"
-                      "                     [--features ANGLE|none]\n";
+                      "                     [--features ANGLE|none] [--report FILE.json] [--quiet]\n";
   for(int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -53,6 +65,12 @@ int main(int argc, char** argv)
       else if(arg == "--features") feature_angle = value();
       else { std::cerr << "quadrangulate: --direction takes curvature or none\n"; return 64; }
     }
+    else if(arg == "--report")
+    {
+      if(a + 1 >= argc) { std::cerr << "quadrangulate: --report needs a file\n"; return 64; }
+      report_file = argv[++a];
+    }
+    else if(arg == "--quiet") quiet = true;
     else if(arg == "--help") { std::cout << usage; return 0; }
     else if(!arg.empty() && arg[0] == '-') { std::cerr << "quadrangulate: unknown option " << arg << "\n"; return 64; }
     else files.push_back(arg);
@@ -84,6 +102,42 @@ int main(int argc, char** argv)
       std::cerr << "quadrangulate: cannot write " << output << "\n";
       return 1;
     }
+    if(!report_file.empty())
+    {
+      // one JSON object, keys as documented in issue 7 (scripts rely on them)
+      std::ofstream out(report_file);
+      out.precision(10);
+      auto euler = [](const Mesh& m) {
+        return long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
+      };
+      out << "{\"input\":{\"file\":\"" << input << "\",\"vertices\":" << mesh.number_of_vertices()
+          << ",\"faces\":" << mesh.number_of_faces() << ",\"euler\":" << euler(mesh) << ",\"components\":" << R.components << "},"
+          << "\"output\":{\"file\":\"" << output << "\",\"vertices\":" << Q.vertices << ",\"faces\":" << Q.faces
+          << ",\"quads\":" << Q.quads << ",\"irregular_interior\":" << Q.irregular_interior
+          << ",\"irregular_boundary\":" << Q.irregular_boundary << ",\"euler\":" << Q.euler_characteristic
+          << ",\"closed\":" << (Q.closed ? "true" : "false") << ",\"manifold\":" << (Q.manifold ? "true" : "false")
+          << ",\"min_scaled_jacobian\":" << Q.scaled_jacobian_min << ",\"inverted_quads\":" << Q.inverted_quads
+          << ",\"angle_deviation_mean\":" << Q.angle_deviation_mean << ",\"angle_deviation_p95\":" << Q.angle_deviation_p95
+          << ",\"edge_length_cv\":" << Q.edge_length_cv << ",\"hausdorff_relative\":" << Q.hausdorff_relative
+          << ",\"mean_distance_relative\":" << Q.mean_distance_relative << "},"
+          << "\"layout\":{\"patches\":" << R.patches << ",\"target_patches\":" << R.target_patches << ",\"nodes\":" << R.nodes
+          << ",\"irregular_nodes\":" << R.irregular_nodes << ",\"subdivision\":" << R.subdivision
+          << ",\"eigenvalue\":" << R.eigenvalue << ",\"e_square\":" << R.e_square << ",\"candidates\":" << R.candidates
+          << ",\"valid_candidates\":" << R.valid_candidates << ",\"constrained\":" << (R.constrained ? "true" : "false")
+          << ",\"constrained_layout\":" << (R.constrained_layout ? "true" : "false") << ",\"iterations\":" << R.iterations
+          << ",\"feature_edges\":" << R.feature_edges << "},"
+          << "\"seconds\":{\"operators\":" << R.seconds_operators << ",\"direction_field\":" << R.seconds_direction_field
+          << ",\"eigenfunctions\":" << R.seconds_eigenfunctions << ",\"selection\":" << R.seconds_selection
+          << ",\"constrained\":" << R.seconds_constrained << ",\"parameterization\":" << R.seconds_parameterization
+          << ",\"extraction\":" << R.seconds_extraction << ",\"total\":" << R.seconds_total << "},"
+          << "\"peak_memory_mb\":" << peak_memory_mb() << "}\n";
+      if(!out)
+      {
+        std::cerr << "quadrangulate: cannot write " << report_file << "\n";
+        return 1;
+      }
+    }
+    if(quiet) return 0;
     std::cout << input << ": " << R.input_vertices << " vertices → " << output << ": " << Q.quads << " quads, "
               << Q.irregular_interior << " irregular vertices, χ " << Q.euler_characteristic << (Q.closed ? ", closed" : "")
               << ", " << Q.inverted_quads << " inverted, angle deviation " << Q.angle_deviation_mean << "°, Hausdorff "
