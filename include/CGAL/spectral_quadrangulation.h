@@ -10,8 +10,9 @@
 // The selected eigenfunction is then twisted by the constrained eigenproblem (orientation along
 // the user's or the automatic cross field, alignment to feature lines, node constraints), and
 // the constrained field's layout replaces the selection's when it is valid and of the size asked.
-// Meshes with a border or several components are not handled yet: refused with Invalid_input,
-// never half done.
+// Several components are quadrangulated one by one. On a mesh with border the complex is the
+// Neumann one (the half of the doubled surface's), the border made of quad sides by the atlas,
+// and the border vertices slide along them.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_H
 #define CGAL_SPECTRAL_QUADRANGULATION_H
 
@@ -144,8 +145,6 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   // the operators check the mesh (and leave it untouched when they refuse it)
   auto t = Clock::now();
   Discrete_operators ops = Spectral_quadrangulation::compute_discrete_operators(tm, np_in);
-  for(auto h : halfedges(tm))
-    if(is_border(h, tm)) internal::throw_invalid_input("the mesh has a border: only closed meshes are handled yet");
   double patches;
   if constexpr(!is_default_parameter<NPin, internal_np::number_of_patches_t>::value)
     patches = share * double(get_parameter(np_in, internal_np::number_of_patches));

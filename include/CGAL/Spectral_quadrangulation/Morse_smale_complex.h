@@ -612,6 +612,46 @@ public:
     return removed;
   }
 
+  /// On a mesh with border: leaves every maximum reached by one border saddle at most, as the
+  /// quasi-dual atlas needs (it moves that maximum onto the border, onto the saddle). A maximum
+  /// reached by several keeps the one of shortest ascending separatrix; the others are cancelled
+  /// with a border minimum of theirs (a cancellation of the doubled surface). Repeated until
+  /// none is left that can be cancelled; returns the number of cancellations.
+  std::size_t separate_border_saddles()
+  {
+    internal::Stopwatch clock;
+    std::size_t removed = 0;
+    for(std::size_t round = 0; round < saddles_.size() + 1; ++round)
+    {
+      std::map<std::size_t, std::vector<std::pair<std::size_t, std::size_t>>> at_max;   // max → (length, saddle)
+      for(const Separatrix& sp : separatrices_)
+        if(sp.ascending && sp.extremum != internal::no_cell && complex_.edge_faces[sp.saddle][1] == internal::no_cell)
+          at_max[sp.extremum].push_back({sp.cells.size(), sp.saddle});
+      std::size_t round_removed = 0;
+      for(auto& [x, list] : at_max)
+      {
+        if(list.size() < 2) continue;
+        std::sort(list.begin(), list.end());
+        for(std::size_t i = 1; i < list.size(); ++i)
+        {
+          const std::size_t e = list[i].second;
+          double p;
+          Separatrix sp;
+          if(!gradient_.is_critical_edge(e) || !cancellation_candidate(e, false, p, sp)) continue;
+          reverse_path(sp);
+          ++round_removed;
+          break;   // the paths of the others may have changed: one per maximum and round
+        }
+      }
+      if(round_removed == 0) break;
+      removed += round_removed;
+      timings_.cancellation += clock.lap();
+      rebuild(clock);
+    }
+    check_in_debug("separation of border saddles");
+    return removed;
+  }
+
   /// Anti-cancellation (Huang et al. 2008 §4): every extremum met by more than `max_valence`
   /// cells is split in two, with a new saddle between them, where the separatrices arriving at
   /// it have merged about half and half: one gradient pair on that merged path is undone, so

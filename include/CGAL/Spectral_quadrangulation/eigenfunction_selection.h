@@ -128,7 +128,8 @@ struct Eigenfunction_selection
 
 namespace internal {
 
-// The complex of f cancelled down to about `target` saddles, without extrema of valence < 3; as
+// The complex of f cancelled down to about `target` saddles, without extrema of valence < 3 nor
+// maxima reached by two border saddles; as
 // the removal takes saddles too, a complex left more than 10 % short is built again with the
 // shortfall added to the target (twice at most).
 template <class TriangleMesh, class NamedParameters>
@@ -141,6 +142,7 @@ Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, con
     Morse_smale_complex<TriangleMesh> msc(tm, f, np);
     msc.simplify(1.0, aim);
     msc.remove_low_valence_extrema(3);
+    msc.separate_border_saddles();
     if(10 * msc.saddles().size() >= 9 * target || round == 2) return msc;
     aim += target - msc.saddles().size();
   }

@@ -606,7 +606,7 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
   std::vector<std::size_t> fan;
   for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
   {
-    if(!which[n]) continue;
+    if(!which[n] || atlas.node(n).on_border) continue;
     const std::size_t m = atlas.node(n).vertex;
     fan.clear();
     HE.for_each_incoming(m, [&](std::size_t h) { fan.push_back(h); });   // clockwise
@@ -672,8 +672,9 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
 
 } // namespace internal
 
-/// The seamless parameterization over a quasi-dual atlas (closed mesh): every vertex free but
-/// the nodes, fixed at their corners; `home_patch` holds quads of the atlas.
+/// The seamless parameterization over a quasi-dual atlas: every vertex free but the nodes, fixed
+/// at their corners, and the border vertices, which slide along their border side (and stay
+/// where two sides meet); `home_patch` holds quads of the atlas.
 /// Folds of the harmonic map are then untangled (internal::untangle). With `place_node_rings`,
 /// the neighbours of a node still folded at are first put on the node's cone map (see
 /// internal::place_node_rings): where separatrices merge before their extremum the harmonic map
@@ -705,10 +706,47 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
       S.corner_transition[fan[i]] = T;
       T = atlas.transition_into(HE.opposite[Triangle_halfedges::next(fan[i])]) * T;
     }
-    if(!atlas.is_node(v) && !T.is_identity())
+    const bool border = HE.opposite[fan[0]] == none;
+    if(!atlas.is_node(v) && !border && !T.is_identity())
       throw Quadrangulation_failure("parameterization: the atlas's transitions do not close up around vertex " + std::to_string(v));
     S.home_patch[v] = atlas.face_quad(fan[0] / 3);
-    if(atlas.is_node(v)) dofs[v].count = 0;
+    if(atlas.is_node(v)) { dofs[v].count = 0; continue; }
+    if(!border) continue;
+    // a border vertex slides along the border side its two border edges lie on (in the home
+    // chart, the first face's), or stays where two sides meet
+    const std::size_t h0 = fan.front(), h1 = fan.back();
+    const std::size_t fl0 = 6 * (h0 / 3) + 2 * (h0 % 3), fl1 = 6 * (h1 / 3) + 2 * ((h1 % 3 + 1) % 3) + 1;
+    std::array<std::array<double, 2>, 2> point, direction;
+    for(int i = 0; i < 2; ++i)
+    {
+      const std::array<double, 3>& line = atlas.border_line(i == 0 ? fl0 : fl1);
+      if(line[2] == 0) throw Quadrangulation_failure("parameterization: no border side at vertex " + std::to_string(v));
+      const Chart_transition back = S.corner_transition[i == 0 ? h0 : h1].inverse();
+      const int axis = static_cast<int>(line[0]);
+      std::array<double, 2> p{0., 0.}, q{0., 0.};
+      p[axis] = q[axis] = line[1];
+      q[1 - axis] = 1.;
+      point[i] = back(p);
+      const auto b = back(q);
+      direction[i] = {b[0] - point[i][0], b[1] - point[i][1]};
+    }
+    const double cross = direction[0][0] * direction[1][1] - direction[0][1] * direction[1][0];
+    if(std::abs(cross) < 0.5)
+    {
+      const double off = (point[1][0] - point[0][0]) * direction[0][1] - (point[1][1] - point[0][1]) * direction[0][0];
+      if(std::abs(off) > 1e-9)
+        throw Quadrangulation_failure("parameterization: two border sides meet at vertex " + std::to_string(v));
+      dofs[v].count = 1;
+      dofs[v].a = point[0];
+      dofs[v].B[0] = direction[0];
+    }
+    else
+    {
+      // where the two lines cross: point[0] + s direction[0] on line 1
+      const double s = ((point[1][0] - point[0][0]) * direction[1][1] - (point[1][1] - point[0][1]) * direction[1][0]) / cross;
+      dofs[v].count = 0;
+      dofs[v].a = {point[0][0] + s * direction[0][0], point[0][1] + s * direction[0][1]};
+    }
   }
   auto solve = [&]() {
     internal::solve_seamless_system(C, HE, geometry, dofs, [&](std::size_t v) { return atlas.is_node(v); },

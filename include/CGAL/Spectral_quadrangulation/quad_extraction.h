@@ -264,6 +264,7 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
         const std::array<double, 2> x{c[0] + s * dir[0], c[1] + s * dir[1]};
         std::size_t& mine = id[key(k, std::lround(x[0]), std::lround(x[1]))];
         if(mine != none) continue;
+        if(q.neighbor[j] == none) { mine = next++; continue; }   // a border side
         const auto y = to_neighbor(x);
         std::size_t& theirs = id[key(q.neighbor[j], std::lround(y[0]), std::lround(y[1]))];
         if(theirs == none) theirs = next++;
@@ -295,6 +296,7 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
       best = (std::max)(0., best);
       const std::array<double, 2> x{s[0] + best * (p[0] - s[0]), s[1] + best * (p[1] - s[1])};
       const Quasi_dual_atlas::Quad& q = atlas.quad(k);
+      if(q.neighbor[side] == none) return false;   // beyond the border
       const Chart_transition M = q.from_neighbor[side].inverse();
       s = M(x);
       p = M(p);

@@ -20,6 +20,14 @@
 // Minima are mesh vertices; a maximum is a face, so its node is moved to one of that face's
 // vertices (the highest one that is not a node already): inside the maximum face the flags are
 // chained from the segment (centre, node vertex), so the cone sits at that vertex.
+//
+// On a mesh with border (the Neumann view: the complex is half of the mirror-symmetric complex
+// of the doubled surface) a border saddle's quad would be the half (max, min, min) of a quad cut
+// along its min–min diagonal. Each is collapsed instead, as the symmetric cancellation of the
+// double would: its maximum moves onto the border (to an endpoint of the saddle edge) and the
+// diagonals of its two cells become border sides of the interior quads. Across its ascending
+// separatrix the charts are joined the way round the maximum. The border then consists of quad
+// sides, and every border edge knows the line it lies on in its chart (border_line).
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_QUASI_DUAL_ATLAS_H
 #define CGAL_SPECTRAL_QUADRANGULATION_QUASI_DUAL_ATLAS_H
 
@@ -56,9 +64,11 @@ public:
     std::size_t vertex = none;   // the mesh vertex carrying the node
     bool maximum = false;
     std::size_t extremum = none; // the critical cell: minimum vertex or maximum face
+    bool on_border = false;      // a border minimum, or a maximum moved onto the border
   };
 
-  /// Builds the atlas of `msc` (closed mesh) with charts [0, d]².
+  /// Builds the atlas of `msc` with charts [0, d]². On a mesh with border every maximum may be
+  /// reached by one border saddle at most (see Morse_smale_complex::separate_border_saddles).
   /// `error()` is non-empty when the complex has no valid quasi-dual layout.
   template <class TriangleMesh>
   Quasi_dual_atlas(const Morse_smale_complex<TriangleMesh>& msc, int d = 1)
@@ -95,7 +105,18 @@ public:
   std::size_t face_quad(std::size_t t) const { return face_quad_[t]; }
   /// For half-edge h (3t + k): the transition from the chart of the face across it into the
   /// chart of face t.
-  const Chart_transition& transition_into(std::size_t h) const { return into_[h]; }
+  /// The identity for a border half-edge (`none` included).
+  const Chart_transition& transition_into(std::size_t h) const
+  {
+    static const Chart_transition identity;
+    return h < into_.size() && HE_.opposite[h] != none ? into_[h] : identity;
+  }
+  /// For a flag on a border edge: the line of the border side it lies on, in its face's chart,
+  /// as (axis, value, 1): coordinate `axis` equals `value`; (0, 0, 0) for other flags. Flag
+  /// 6t + 2k + j is at vertex v_k (j = 0) or v_{k−1} (j = 1) of edge e_k of face t.
+  const std::array<double, 3>& border_line(std::size_t fl) const { return border_line_[fl]; }
+  /// Whether side j of quad k lies on the mesh border.
+  bool is_border_side(std::size_t k, int j) const { return quads_[k].neighbor[j] == none; }
   /// The fixed position, in the chart of face h / 3, of the node at corner h (vertex v_k of
   /// face t for h = 3t + k); only meaningful when that vertex is a node.
   const std::array<double, 2>& node_uv(std::size_t h) const { return node_uv_[h]; }
@@ -136,8 +157,6 @@ private:
     face_quad_.assign(F, none);
     into_.assign(3 * F, Chart_transition());
     node_uv_.assign(3 * F, {0., 0.});
-    for(std::size_t e = 0; e < E; ++e)
-      if(C_.edge_faces[e][1] == none) { error_ = "the mesh has a border (the quasi-dual atlas handles closed meshes)"; return; }
     const std::vector<std::size_t>& saddles = msc.saddles();
     if(saddles.empty()) { error_ = "the complex has no saddle"; return; }
 
@@ -146,11 +165,16 @@ private:
     for(std::size_t m : msc.minima()) { node_of_min[m] = nodes_.size(); nodes_.push_back({m, false, m}); }
     for(std::size_t t : msc.maxima()) { node_of_max[t] = nodes_.size(); nodes_.push_back({none, true, t}); }
 
-    // quads and their slots: slot 4k + j is the quadrant of quad k between corners j and j + 1
-    std::vector<std::size_t> saddle_of_edge(E, none);
+    // quads and their slots: slot 4k + j is the quadrant of quad k between corners j and j + 1.
+    // A border saddle's quad is the half (max, min, min) of a mirror pair: it is collapsed, its
+    // maximum moved onto the border (the doubled surface's symmetric cancellation), so its two
+    // quadrants join the quads of the interior saddles of their cells, whose sides along the
+    // cells' diagonals become border sides.
+    std::vector<std::size_t> saddle_of_edge(E, none), border_saddle_of_max(F, none);
     std::vector<std::array<std::size_t, 4>> slot_flag(saddles.size());
     std::vector<std::array<std::size_t, 2>> saddle_ab(saddles.size()), saddle_t01(saddles.size());
     quads_.assign(saddles.size(), Quad());
+    collapsed_.assign(saddles.size(), 0);
     for(std::size_t k = 0; k < saddles.size(); ++k)
     {
       const std::size_t e = saddles[k];
@@ -163,17 +187,33 @@ private:
       saddle_t01[k] = {t0, t1};
       Quad& Q = quads_[k];
       Q.saddle = e;
+      Q.neighbor.fill(none);
+      collapsed_[k] = t1 == none;
       Q.corners = {node_of_max[msc.maximum_basin(t0)], node_of_min[msc.minimum_basin(a)],
-                   node_of_max[msc.maximum_basin(t1)], node_of_min[msc.minimum_basin(b)]};
-      for(std::size_t c : Q.corners)
-        if(c == none) { error_ = "saddle " + std::to_string(e) + " does not reach an extremum"; return; }
-      slot_flag[k] = {flag_of(t0, e, a), flag_of(t1, e, a), flag_of(t1, e, b), flag_of(t0, e, b)};
+                   collapsed_[k] ? none : node_of_max[msc.maximum_basin(t1)], node_of_min[msc.minimum_basin(b)]};
+      for(int j = 0; j < 4; ++j)
+        if(Q.corners[j] == none && !(collapsed_[k] && j == 2))
+        { error_ = "saddle " + std::to_string(e) + " does not reach an extremum"; return; }
+      if(collapsed_[k])
+      {
+        std::size_t& other = border_saddle_of_max[msc.maximum_basin(t0)];
+        if(other != none)
+        { error_ = "maximum face " + std::to_string(msc.maximum_basin(t0)) + " is reached by two border saddles"; return; }
+        other = k;
+        slot_flag[k] = {flag_of(t0, e, a), none, none, flag_of(t0, e, b)};
+      }
+      else
+        slot_flag[k] = {flag_of(t0, e, a), flag_of(t1, e, a), flag_of(t1, e, b), flag_of(t0, e, b)};
     }
-    // each cell glues the two slots it holds (its diagonal)
+    // each cell glues the two slots it holds (its diagonal); a cell holding a collapsed slot
+    // has its diagonal on the border, and the collapsed slot is an alias of the other
     std::vector<std::size_t> cell_first(msc.number_of_cells(), none), cell_second(msc.number_of_cells(), none);
     slot_cell_.assign(4 * saddles.size(), none);
+    alias_.assign(4 * saddles.size(), none);
     for(std::size_t s = 0; s < 4 * saddles.size(); ++s)
     {
+      if(slot_flag[s / 4][s % 4] == none) continue;
+      alias_[s] = s;
       const std::size_t c = msc.flag_cell(slot_flag[s / 4][s % 4]);
       slot_cell_[s] = c;
       if(cell_first[c] == none) cell_first[c] = s;
@@ -181,22 +221,57 @@ private:
       else { error_ = "cell " + std::to_string(c) + " meets more than two saddle quadrants"; return; }
     }
     valence_.assign(nodes_.size(), 0);
-    for(const Quad& Q : quads_)
-      for(std::size_t c : Q.corners) ++valence_[c];
+    for(std::size_t k = 0; k < quads_.size(); ++k)
+      if(!collapsed_[k])
+        for(std::size_t c : quads_[k].corners) ++valence_[c];
     for(std::size_t c = 0; c < cell_first.size(); ++c)
     {
       if(cell_first[c] == none) continue;
       if(cell_second[c] == none) { error_ = "cell " + std::to_string(c) + " meets one saddle quadrant only"; return; }
-      const std::size_t x = cell_first[c], y = cell_second[c];
+      std::size_t x = cell_first[c], y = cell_second[c];
+      const std::size_t kx0 = slot_quad(x), ky0 = slot_quad(y);
+      const int jx0 = slot_side(x), jy0 = slot_side(y);
+      if((jx0 + jy0) % 2 == 0 || quads_[kx0].corners[jx0] != quads_[ky0].corners[(jy0 + 1) % 4] ||
+         quads_[kx0].corners[(jx0 + 1) % 4] != quads_[ky0].corners[jy0])
+      { error_ = "cell " + std::to_string(c) + " glues two quads along sides that do not match"; return; }
+      if(collapsed_[slot_quad(x)] && collapsed_[slot_quad(y)])
+      { error_ = "cell " + std::to_string(c) + " lies between two border saddles"; return; }
+      if(collapsed_[slot_quad(x)]) std::swap(x, y);
+      if(collapsed_[slot_quad(y)]) { alias_[y] = x; continue; }   // x's side lies on the border
       const std::size_t kx = slot_quad(x), ky = slot_quad(y);
       const int jx = slot_side(x), jy = slot_side(y);
-      if((jx + jy) % 2 == 0 || quads_[kx].corners[jx] != quads_[ky].corners[(jy + 1) % 4] ||
-         quads_[kx].corners[(jx + 1) % 4] != quads_[ky].corners[jy])
-      { error_ = "cell " + std::to_string(c) + " glues two quads along sides that do not match"; return; }
       quads_[kx].neighbor[jx] = ky; quads_[kx].neighbor_side[jx] = jy;
       quads_[ky].neighbor[jy] = kx; quads_[ky].neighbor_side[jy] = jx;
       quads_[kx].from_neighbor[jx] = side_gluing(kx, jx, ky, jy);
       quads_[ky].from_neighbor[jy] = side_gluing(ky, jy, kx, jx);
+    }
+    // across a collapsed saddle's ascending separatrix: from the chart of its quadrant 3's
+    // owner into that of its quadrant 0's owner, the way round its maximum through the quads
+    collapse_transition_.assign(saddles.size(), Chart_transition());
+    for(std::size_t k = 0; k < saddles.size(); ++k)
+    {
+      if(!collapsed_[k]) continue;
+      const std::size_t ya = alias_[4 * k], yb = alias_[4 * k + 3], M = quads_[k].corners[0];
+      if(ya == none || yb == none || collapsed_[slot_quad(ya)] || collapsed_[slot_quad(yb)])
+      { error_ = "border saddle " + std::to_string(saddles[k]) + " has a quadrant in no interior quad"; return; }
+      std::size_t q = slot_quad(ya);
+      int side_in = slot_side(ya);
+      Chart_transition T;
+      bool closed = false;
+      for(std::size_t step = 0; step <= quads_.size() && !closed; ++step)
+      {
+        const Quad& Q = quads_[q];
+        const int c = Q.corners[side_in] == M ? side_in : (side_in + 1) % 4;
+        if(Q.corners[c] != M) break;
+        const int side_out = side_in == c ? (c + 3) % 4 : c;
+        if(Q.neighbor[side_out] == none) { closed = q == slot_quad(yb) && side_out == slot_side(yb); break; }
+        T = T * Q.from_neighbor[side_out];
+        side_in = Q.neighbor_side[side_out];
+        q = Q.neighbor[side_out];
+      }
+      if(!closed)
+      { error_ = "the quads around the maximum of border saddle " + std::to_string(saddles[k]) + " do not reach the border"; return; }
+      collapse_transition_[k] = T;
     }
 
     // arcs and the walls they make
@@ -211,7 +286,7 @@ private:
       arcs_[4 * k + q] = sp.cells;
     }
     for(std::size_t s = 0; s < arcs_.size(); ++s)
-      if(arcs_[s].empty()) { error_ = "saddle " + std::to_string(saddles[s / 4]) + " lacks a separatrix"; return; }
+      if(arcs_[s].empty() && !(collapsed_[s / 4] && s % 4 == 2)) { error_ = "saddle " + std::to_string(saddles[s / 4]) + " lacks a separatrix"; return; }
     primal_stack_.assign(E, {});
     dual_stack_.assign(E, {});
     std::vector<std::vector<std::size_t>> primal_at(E), dual_at(E);   // (arc, step) pairs, encoded
@@ -224,10 +299,15 @@ private:
         ((s % 2 == 1) ? primal_at : dual_at)[g].push_back(s);
       }
     }
-    // CW position of every edge around every vertex (closed mesh: one fan)
+    // CW position of every edge around every vertex (one fan; on the border the gap between its
+    // ends holds no separatrix, so the circular order is still the order of the arcs)
     std::vector<std::vector<std::size_t>> cw_edges(V);
     for(std::size_t v = 0; v < V; ++v)
-      HE_.for_each_incoming(v, [&](std::size_t h) { cw_edges[v].push_back(C_.face_edges[h / 3][h % 3]); });
+    {
+      std::size_t last = none;
+      if(HE_.for_each_incoming(v, [&](std::size_t h) { cw_edges[v].push_back(C_.face_edges[h / 3][h % 3]); last = h; }))
+        cw_edges[v].push_back(C_.face_edges[last / 3][(last % 3 + 1) % 3]);   // the other border edge
+    }
     auto ccw_angle_at_vertex = [&](std::size_t z, std::size_t out, std::size_t in) {
       const std::vector<std::size_t>& L = cw_edges[z];
       const std::size_t po = std::find(L.begin(), L.end(), out) - L.begin(), pi = std::find(L.begin(), L.end(), in) - L.begin();
@@ -288,7 +368,8 @@ private:
     for(std::size_t s = 0; s < 4 * saddles.size(); ++s)
     {
       const std::size_t fl = slot_flag[s / 4][s % 4];
-      flag_slot_[fl] = s;
+      if(fl == none) continue;
+      flag_slot_[fl] = alias_[s];
       queue.push_back(fl);
     }
     for(std::size_t head = 0; head < queue.size(); ++head)
@@ -312,9 +393,32 @@ private:
     for(std::size_t n = 0; n < nodes_.size(); ++n)
       if(!nodes_[n].maximum) node_of_vertex_[nodes_[n].vertex] = n;
     cut_vertex_.assign(F, 3);
+    // a collapsed maximum: an endpoint of its border saddle whose flags all lie in its cells
+    for(std::size_t k = 0; k < saddles.size(); ++k)
+    {
+      if(!collapsed_[k]) continue;
+      const std::size_t n = quads_[k].corners[0], t = nodes_[n].extremum;
+      for(std::size_t v : saddle_ab[k])
+      {
+        if(node_of_vertex_[v] != none) continue;
+        bool inside = true;
+        HE_.for_each_incoming(v, [&](std::size_t h) {
+          const std::size_t u = h / 3, i = h % 3;
+          for(std::size_t fl : {6 * u + 2 * i, 6 * u + 2 * ((i + 1) % 3) + 1})
+            inside = inside && msc.cell_maximum(msc.flag_cell(fl)) == t;
+        });
+        if(!inside) continue;
+        nodes_[n].vertex = v;
+        nodes_[n].on_border = true;
+        node_of_vertex_[v] = n;
+        break;
+      }
+      if(nodes_[n].vertex == none)
+      { error_ = "border saddle " + std::to_string(saddles[k]) + " has no endpoint free for its maximum"; return; }
+    }
     for(std::size_t n = 0; n < nodes_.size(); ++n)
     {
-      if(!nodes_[n].maximum) continue;
+      if(!nodes_[n].maximum || nodes_[n].on_border) continue;
       const std::size_t t = nodes_[n].extremum;
       int best = -1;
       for(int k = 0; k < 3; ++k)
@@ -354,6 +458,7 @@ private:
       for(std::size_t k = 0; k < 3; ++k)
       {
         const std::size_t h = 3 * t + k, o = HE_.opposite[h];
+        if(o == none) continue;   // the border
         const std::size_t a = 6 * t + 2 * k, u = o / 3;
         const std::size_t b = flag_of(u, C_.face_edges[t][k], C_.face_vertices[t][k]);
         into_[h] = face_flag_transition_[a] * flag_transition(a, b) * face_flag_transition_[b].inverse();
@@ -365,9 +470,10 @@ private:
     {
       const std::size_t v = nodes_[n].vertex;
       std::vector<std::size_t> fan;
-      HE_.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
+      const bool border = HE_.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
+      nodes_[n].on_border = border;
       std::size_t start = 0;
-      if(nodes_[n].maximum)
+      if(nodes_[n].maximum && !border)
         while(fan[start] / 3 != nodes_[n].extremum) ++start;
       const std::size_t h0 = fan[start], t0 = h0 / 3;
       const std::size_t fl = 6 * t0 + 2 * (h0 % 3);   // flag (v, e_k, t0)
@@ -381,13 +487,78 @@ private:
       {
         const std::size_t h = fan[(start + i) % fan.size()];
         node_uv_[h] = p;
+        if(border && i + 1 == fan.size()) break;
         const std::size_t h_next = HE_.opposite[Triangle_halfedges::next(h)];
         p = into_[h_next](p);
       }
+      if(border) continue;
       const std::array<double, 2>& q = node_uv_[fan[start]];
       if(std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) > 1e-9)
       { error_ = "the transitions around node " + std::to_string(n) + " do not fix its corner"; return; }
     }
+
+    // border lines: each border edge lies on the border side of the cell next to the border
+    // (beyond the arcs merged onto it), a line u = const or v = const in its face's chart
+    border_line_.assign(flags, {0., 0., 0.});
+    for(std::size_t t = 0; t < F; ++t)
+      for(std::size_t k = 0; k < 3; ++k)
+      {
+        if(HE_.opposite[3 * t + k] != none) continue;
+        const std::size_t e = C_.face_edges[t][k];
+        for(std::size_t fl : {6 * t + 2 * k, 6 * t + 2 * k + 1})
+        {
+          const std::size_t x = flag_slot_[fl];
+          std::size_t b = x;               // the slot whose side is the border
+          Chart_transition T;              // chart of b → chart of x
+          const std::vector<std::size_t>& stack = primal_stack_[e];
+          if(saddle_index_[e] == none)
+          {
+            if(stack.empty()) { error_ = "border edge " + std::to_string(e) + " carries no separatrix"; return; }
+            const bool x_left = C_.face_vertices[t][(k + 2) % 3] == edge_vertex_[e];
+            const std::size_t outer = x_left ? stack.back() : stack.front();
+            if(!collapsed_[outer / 4] || outer % 4 != (x_left ? 3u : 1u))
+            {
+              error_ = "border edge " + std::to_string(e) + " is not a border saddle's separatrix";
+#ifdef CGAL_SQ_DEBUG_ATLAS
+              for(std::size_t a : stack) error_ += " [" + std::to_string(a / 4) + (collapsed_[a / 4] ? "c" : "") + " q" + std::to_string(a % 4) + "]";
+              error_ += x_left ? " left" : " right";
+#endif
+              return;
+            }
+            if(x_left)
+            {
+              b = alias_[outer];
+              T = across_stack(stack, 0, stack.size() - 1, x, b, e);
+            }
+            else
+            {
+              b = alias_[4 * (outer / 4)];
+              T = across_stack(stack, 1, stack.size(), b, x, e).inverse();
+            }
+            if(!error_.empty()) return;
+          }
+          const Chart_transition to_face = face_flag_transition_[fl] * T;
+          const auto p = to_face(corner_uv(slot_side(b))), q = to_face(corner_uv(slot_side(b) + 1));
+          if(std::abs(p[0] - q[0]) < 1e-9) border_line_[fl] = {0., p[0], 1.};
+          else border_line_[fl] = {1., p[1], 1.};
+        }
+      }
+
+    // the collapsed quads go: renumber the others
+    std::vector<std::size_t> renumber(quads_.size(), none);
+    std::vector<Quad> live;
+    for(std::size_t k = 0; k < quads_.size(); ++k)
+      if(!collapsed_[k]) { renumber[k] = live.size(); live.push_back(quads_[k]); }
+    for(Quad& Q : live)
+      for(std::size_t& nb : Q.neighbor)
+        if(nb != none) nb = renumber[nb];
+    std::vector<std::size_t> cells(4 * live.size(), none);
+    for(std::size_t s = 0; s < slot_cell_.size(); ++s)
+      if(!collapsed_[s / 4]) cells[4 * renumber[s / 4] + s % 4] = slot_cell_[s];
+    for(std::size_t& s : flag_slot_) s = 4 * renumber[s / 4] + s % 4;
+    for(std::size_t& k : face_quad_) k = renumber[k];
+    quads_.swap(live);
+    slot_cell_.swap(cells);
   }
 
   // Quad kx's side jx glued to quad ky's side jy: the transition from ky's chart into kx's,
@@ -472,21 +643,38 @@ private:
     if(stack.empty()) { error_ = "internal: a wall without arcs at edge " + std::to_string(e); return {}; }
     const std::size_t L = x_left ? sx : sy, R = x_left ? sy : sx;
     // left of arc 4k+q is slot 4k+q, right of it slot 4k+q−1
-    auto left_slot = [](std::size_t arc) { return arc; };
-    auto right_slot = [](std::size_t arc) { return 4 * (arc / 4) + (arc % 4 + 3) % 4; };
-    Chart_transition T;   // chart of R → chart of L, built from the left
+    const Chart_transition T = across_stack(stack, 0, stack.size(), L, R, e);   // chart of R → chart of L
+    return x_left ? T : T.inverse();
+  }
+
+  // The transition from the chart of slot R into that of slot L across the arcs [first, last)
+  // of a stack (left to right; L left of the first, R right of the last). Left of arc 4k+q is
+  // slot 4k+q, right of it slot 4k+q−1; across a collapsed saddle's ascending arc (q = 0) the
+  // quadrants are the aliases, joined the way round the maximum.
+  Chart_transition across_stack(const std::vector<std::size_t>& stack, std::size_t first, std::size_t last, std::size_t L,
+                                std::size_t R, std::size_t e)
+  {
+    Chart_transition T;
     std::size_t current = L;
-    for(std::size_t arc : stack)
+    for(std::size_t i = first; i < last; ++i)
     {
-      if(slot_cell_[left_slot(arc)] != slot_cell_[current])
+      const std::size_t arc = stack[i], k = arc / 4;
+      std::size_t left = arc, right = 4 * k + (arc % 4 + 3) % 4;
+      if(collapsed_[k])
+      {
+        if(arc % 4 != 0) { error_ = "a border separatrix leaves the border at edge " + std::to_string(e); return {}; }
+        left = alias_[left];
+        right = alias_[right];
+      }
+      if(slot_cell_[left] != slot_cell_[current])
       { error_ = "the stack of separatrices at edge " + std::to_string(e) + " is out of order"; return {}; }
-      T = T * within_cell(current, left_slot(arc));
-      current = right_slot(arc);
+      T = T * within_cell(current, left);
+      if(collapsed_[k]) T = T * collapse_transition_[k];
+      current = right;
     }
     if(slot_cell_[current] != slot_cell_[R])
     { error_ = "the stack of separatrices at edge " + std::to_string(e) + " does not end in the right cell"; return {}; }
-    T = T * within_cell(current, R);
-    return x_left ? T : T.inverse();
+    return T * within_cell(current, R);
   }
 
   internal::Triangle_complex C_;
@@ -502,6 +690,10 @@ private:
   std::vector<std::vector<std::size_t>> arcs_;
   std::vector<std::vector<std::size_t>> primal_stack_, dual_stack_;
   std::vector<std::size_t> saddle_index_, edge_vertex_, edge_face_;
+  std::vector<unsigned char> collapsed_;              // per saddle: a border saddle
+  std::vector<std::size_t> alias_;                    // per slot: the live slot it stands for
+  std::vector<Chart_transition> collapse_transition_;  // per collapsed saddle (see build)
+  std::vector<std::array<double, 3>> border_line_;     // per flag on a border edge: axis, value, set
   std::vector<Chart_transition> face_flag_transition_, into_;
   std::vector<std::array<double, 2>> node_uv_;
 };
