@@ -60,7 +60,7 @@ struct Quadrangulation_report
   std::size_t candidates = 0, candidate = 0;  ///< eigenfunctions tried; the one chosen (in its band)
   std::size_t valid_candidates = 0;           ///< with a valid quasi-dual atlas
   std::size_t patches = 0, nodes = 0;         ///< of the layout (quads = saddles; extrema)
-  std::size_t irregular_nodes = 0;            ///< nodes not met by 4 quads
+  std::size_t irregular_nodes = 0;            ///< nodes not met by 4 quads (2 on the border)
   std::size_t parameterization_folds = 0;     ///< faces left folded after the untangling
   std::size_t unlocated_samples = 0;          ///< grid points no triangle covered
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
@@ -240,7 +240,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
     const Morse_smale_complex<TriangleMesh> msc =
       internal::simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), np_in);
     Quasi_dual_atlas candidate(msc, d);
-    if(candidate.is_valid() && std::abs(double(msc.saddles().size()) - patches) <= 0.15 * patches)
+    if(candidate.is_valid() && std::abs(double(internal::layout_patches(msc)) - patches) <= 0.15 * patches)
     {
       constrained_atlas = std::move(candidate);
       R.constrained_layout = true;
@@ -256,7 +256,8 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   const Quasi_dual_atlas& atlas = constrained_atlas ? *constrained_atlas : *selection.atlas;
   R.patches = atlas.number_of_quads();
   R.nodes = atlas.number_of_nodes();
-  for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n) R.irregular_nodes += atlas.node_valence(n) != 4;
+  for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
+    R.irregular_nodes += atlas.node_valence(n) != (atlas.node(n).on_border ? 2 : 4);
   R.seconds_selection += internal::seconds_between(t, Clock::now());
 
   // parameterization, grid, relaxation

@@ -590,6 +590,7 @@ double atlas_seam_gap(const SQ::Quasi_dual_atlas& A, const SQ::Seamless_paramete
   for(std::size_t h = 0; h < HE.opposite.size(); ++h)
   {
     const std::size_t o = HE.opposite[h];
+    if(o == SQ::Triangle_halfedges::none) continue;   // the border
     // h runs v_{k-1} → v_k in its face; o runs v_k → v_{k-1} in the other
     const std::array<std::size_t, 2> here{SQ::Triangle_halfedges::prev(h), h}, there{o, SQ::Triangle_halfedges::prev(o)};
     for(int i = 0; i < 2; ++i)
@@ -690,20 +691,164 @@ BOOST_AUTO_TEST_CASE(random_fields_give_closed_quad_meshes)
   BOOST_TEST(20 * inverted <= quads, inverted << " of " << quads << " quads inverted");
 }
 
+const double pi = CGAL_PI;
+
+// The largest distance from a border point of q to the border edges of m.
+double border_gap(const Mesh& q, const Mesh& m)
+{
+  double gap = 0;
+  for(auto v : q.vertices())
+  {
+    if(!q.is_border(v)) continue;
+    double best = std::numeric_limits<double>::infinity();
+    for(auto h : m.halfedges())
+      if(m.is_border(h))
+        best = (std::min)(best, std::sqrt(CGAL::squared_distance(q.point(v), K::Segment_3(m.point(m.source(h)), m.point(m.target(h))))));
+    gap = (std::max)(gap, best);
+  }
+  return gap;
+}
+
+// The upper half (z > 0) of the unit sphere: a disk with a circle as its border.
+Mesh upper_hemisphere(int levels)
+{
+  const Mesh ball = unit_sphere(levels);
+  std::vector<Point> P;
+  std::vector<std::array<std::size_t, 3>> T;
+  std::map<Vertex, std::size_t> index;
+  for(auto f : ball.faces())
+  {
+    std::array<Vertex, 3> v;
+    int i = 0;
+    double z = 0;
+    for(auto x : CGAL::vertices_around_face(ball.halfedge(f), ball)) { v[i++] = x; z += ball.point(x).z(); }
+    if(z <= 0) continue;
+    std::array<std::size_t, 3> t;
+    for(int k = 0; k < 3; ++k)
+    {
+      auto it = index.find(v[k]);
+      if(it == index.end()) { it = index.emplace(v[k], P.size()).first; P.push_back(ball.point(v[k])); }
+      t[k] = it->second;
+    }
+    T.push_back(t);
+  }
+  return from_soup(P, T);
+}
+
+BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
+{
+  // The Neumann product cos 2x cos 2y on [0,π]²: extrema at the 3 × 3 points (iπ/2, jπ/2),
+  // saddles at the centres of the four quarters. The border saddles next to the corner and
+  // mid-side maxima collapse onto them, so the layout is the 2 × 2 grid of quarters (corner
+  // nodes of valence 1, mid-side nodes 2, the centre 4), and, every node on a grid vertex, the
+  // parameterization is affine: the output is the (2d)² grid of the square, exactly.
+  for(int d = 1; d <= 3; ++d)
+  {
+    const int N = 40;
+    const Mesh m = planar_grid(N, N, pi, pi);
+    MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
+    msc.remove_low_valence_extrema(3);
+    msc.separate_border_saddles();
+    const SQ::Quasi_dual_atlas A(msc, d);
+    BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+    BOOST_TEST(A.number_of_quads() == 4u);
+    BOOST_TEST(A.number_of_nodes() == 9u);
+    for(std::size_t n = 0; n < A.number_of_nodes(); ++n)
+    {
+      const Point& p = m.point(Vertex(static_cast<Mesh::size_type>(A.node(n).vertex)));
+      const int on_sides = (std::abs(p.x()) < 1e-12 || std::abs(p.x() - pi) < 1e-12) + (std::abs(p.y()) < 1e-12 || std::abs(p.y() - pi) < 1e-12);
+      BOOST_TEST(A.node_valence(n) == (on_sides == 2 ? 1 : on_sides == 1 ? 2 : 4), "node at " << p);
+      BOOST_TEST(A.node(n).on_border == (on_sides > 0));
+      BOOST_TEST(std::abs(p.x() * 2 / pi - std::round(p.x() * 2 / pi)) < 1e-12);
+      BOOST_TEST(std::abs(p.y() * 2 / pi - std::round(p.y() * 2 / pi)) < 1e-12);
+    }
+    const auto G = SQ::make_layout_geometry(m);
+    const auto S = SQ::compute_seamless_parameterization(A, G);
+    BOOST_TEST(S.flipped_faces == 0u);
+    BOOST_TEST(atlas_seam_gap(A, S) < 1e-9);
+    SQ::Quad_soup soup = SQ::extract_quad_soup(A, S, G);
+    BOOST_TEST(soup.unlocated_samples == 0u);
+    SQ::relax_quad_soup(soup, A.complex(), G, 3);
+    const Mesh q = quads_of(soup);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST(Qm.quads == std::size_t(4 * d * d));
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(!Qm.closed);
+    BOOST_TEST(Qm.manifold);
+    BOOST_TEST(Qm.euler_characteristic == 1);
+    BOOST_TEST(Qm.inverted_quads == 0u);
+    BOOST_TEST(Qm.hausdorff_relative < 1e-9);
+    const double step = pi / (2 * d);
+    for(auto v : q.vertices())
+    {
+      const Point& p = q.point(v);
+      BOOST_TEST(std::abs(p.x() / step - std::round(p.x() / step)) < 1e-8, "output point " << p);
+      BOOST_TEST(std::abs(p.y() / step - std::round(p.y() / step)) < 1e-8, "output point " << p);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
+{
+  // On a square and a hemisphere: wherever the atlas is valid the output is its d × d
+  // subdivision, every face a quad, a manifold with border and the input's Euler characteristic,
+  // its border points on the input's border; the charts agree across every interior edge and
+  // every border vertex lies on its border side.
+  std::mt19937 rng(5);
+  std::size_t valid = 0, trials = 0;
+  for(int trial = 0; trial < 10; ++trial)
+  {
+    const Mesh m = trial % 2 ? upper_hemisphere(4) : planar_grid(50, 50);
+    const long chi = long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
+    MSC msc(m, random_field(m, rng, 6));
+    msc.simplify(0.01);
+    msc.remove_low_valence_extrema(3);
+    msc.separate_border_saddles();
+    BOOST_TEST(msc.check_invariants().empty(), msc.check_invariants());
+    const int d = 2 + trial % 3;
+    const SQ::Quasi_dual_atlas A(msc, d);
+    ++trials;
+    if(!A.is_valid()) { BOOST_TEST_MESSAGE("trial " << trial << ": " << A.error()); continue; }
+    ++valid;
+    const auto G = SQ::make_layout_geometry(m);
+    const auto S = SQ::compute_seamless_parameterization(A, G);
+    BOOST_TEST(atlas_seam_gap(A, S) < 1e-9);
+    const auto& C = A.complex();
+    for(std::size_t t = 0; t < C.number_of_faces(); ++t)
+      for(std::size_t k = 0; k < 3; ++k)
+      {
+        if(A.halfedges().opposite[3 * t + k] != SQ::Triangle_halfedges::none) continue;
+        for(std::size_t j = 0; j < 2; ++j)
+        {
+          const auto& line = A.border_line(6 * t + 2 * k + j);
+          BOOST_TEST_REQUIRE(line[2] == 1.);
+          const std::size_t h = j == 0 ? 3 * t + k : 3 * t + (k + 2) % 3;   // the corner at v_k or v_{k-1}
+          BOOST_TEST(std::abs(S.corner_uv[h][static_cast<int>(line[0])] - line[1]) < 1e-9);
+        }
+      }
+    SQ::Quad_soup soup = SQ::extract_quad_soup(A, S, G);
+    SQ::relax_quad_soup(soup, A.complex(), G, 3);
+    const Mesh q = quads_of(soup);
+    const auto Qm = SQ::compute_quad_mesh_quality(q);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.quads == A.number_of_quads() * std::size_t(d * d));
+    BOOST_TEST(!Qm.closed);
+    BOOST_TEST(Qm.manifold);
+    BOOST_TEST(Qm.euler_characteristic == chi);
+    BOOST_TEST(border_gap(q, m) < 1e-9);
+  }
+  BOOST_TEST(2 * valid >= trials, valid << " valid atlases of " << trials);
+}
+
 BOOST_AUTO_TEST_CASE(atlas_refusals_are_named)
 {
-  // a mesh with a border, and a field without saddles: an error, and the stages refuse it
-  const Mesh square = planar_grid(8, 8);
-  const MSC a(square, sample(square, [](const Point& p) { return std::cos(3 * p.x()) * std::cos(3 * p.y()); }));
-  const SQ::Quasi_dual_atlas A(a, 2);
-  BOOST_TEST(!A.is_valid());
-  BOOST_TEST(A.error().find("border") != std::string::npos);
-  const auto G = SQ::make_layout_geometry(square);
-  BOOST_CHECK_THROW(SQ::compute_seamless_parameterization(A, G), SQ::Invalid_input);
+  // a field without saddles: an error, and the stages refuse it
   const Mesh ball = unit_sphere(3);
   const MSC b(ball, sample(ball, [](const Point& p) { return p.z(); }));
   const SQ::Quasi_dual_atlas B(b, 2);
   BOOST_TEST(!B.is_valid());
+  const auto G = SQ::make_layout_geometry(ball);
+  BOOST_CHECK_THROW(SQ::compute_seamless_parameterization(B, G), SQ::Invalid_input);
   BOOST_CHECK_THROW(SQ::Quasi_dual_atlas(b, 0), SQ::Invalid_input);
 }
 
@@ -889,13 +1034,36 @@ BOOST_AUTO_TEST_CASE(several_components_one_by_one)
   BOOST_TEST(both.number_of_faces() == q.number_of_faces());
 }
 
+BOOST_AUTO_TEST_CASE(meshes_with_border)
+{
+  // a hemisphere and a square: pure quads, manifold, open, χ kept, the output's border on the
+  // input's, close to the input
+  for(int which = 0; which < 2; ++which)
+  {
+    const Mesh m = which == 0 ? atlas::upper_hemisphere(4) : planar_grid(40, 40);
+    Mesh q;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST_MESSAGE((which ? "square: " : "hemisphere: ") << Qm.quads << " quads, " << R.irregular_nodes << " irregular, "
+                       << Qm.inverted_quads << " inverted, Hausdorff " << Qm.hausdorff_relative);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.manifold);
+    BOOST_TEST(!Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 1);
+    BOOST_TEST(atlas::border_gap(q, m) < 1e-9);
+    BOOST_TEST(Qm.hausdorff_relative < 0.03);
+    BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
 {
   Mesh empty, q;
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(empty, q), SQ::Invalid_input);
-  Mesh square = planar_grid(6, 6);   // a border: not handled yet
+  Mesh square = planar_grid(6, 6);
   const std::size_t V = square.number_of_vertices();
   const Point first = square.point(*square.vertices().begin());
+  square.point(*std::next(square.vertices().begin(), 9)) = Point(std::nan(""), 0, 0);   // not finite
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(square, SQP::number_of_patches(10)), SQ::Invalid_input);
   BOOST_TEST(square.number_of_vertices() == V);
   BOOST_TEST(square.point(*square.vertices().begin()) == first);

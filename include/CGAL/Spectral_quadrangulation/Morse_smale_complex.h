@@ -560,7 +560,9 @@ public:
   /// arcs is a corner of valence one or two in the quasi-dual layout: a quad folded onto itself
   /// or a flat corner), whatever their persistence: each is cancelled with the saddle of its
   /// arcs of lowest persistence whose cancellation is legal (interior only). Repeated until none
-  /// is left that can be cancelled; returns the number of cancellations.
+  /// is left that can be cancelled; returns the number of cancellations. Extrema on the border
+  /// (border minima, maxima of border saddles) are kept: a corner of valence one or two is right
+  /// there.
   std::size_t remove_low_valence_extrema(std::size_t min_valence = 3)
   {
     internal::Stopwatch clock;
@@ -571,12 +573,15 @@ public:
       for(const Separatrix& sp : separatrices_)
         if(sp.extremum != internal::no_cell) arcs_at[{sp.ascending, sp.extremum}].push_back(sp.saddle);
       std::size_t round_removed = 0;
-      std::set<std::size_t> touched;
+      std::set<std::size_t> touched, border_maxima;   // maxima of border saddles go onto the border
+      for(const Separatrix& sp : separatrices_)
+        if(sp.ascending && complex_.edge_faces[sp.saddle][1] == internal::no_cell) border_maxima.insert(sp.extremum);
       for(const auto& [key, arc_saddles] : arcs_at)
       {
         const auto [ascending, x] = key;
         if(arc_saddles.size() >= min_valence || touched.count(x + (ascending ? complex_.number_of_vertices() : 0))) continue;
         if(!ascending && is_border_vertex(x)) continue;
+        if(ascending && border_maxima.count(x)) continue;
         bool found = false;
         double best = 0;
         Separatrix best_path;

@@ -128,10 +128,20 @@ struct Eigenfunction_selection
 
 namespace internal {
 
-// The complex of f cancelled down to about `target` saddles, without extrema of valence < 3 nor
-// maxima reached by two border saddles; as
-// the removal takes saddles too, a complex left more than 10 % short is built again with the
-// shortfall added to the target (twice at most).
+// The patches of the quasi-dual atlas of msc: its saddles but those on the border (which the
+// atlas collapses).
+template <class TriangleMesh>
+std::size_t layout_patches(const Morse_smale_complex<TriangleMesh>& msc)
+{
+  std::size_t n = 0;
+  for(std::size_t e : msc.saddles()) n += msc.triangle_complex().edge_faces[e][1] != no_cell;
+  return n;
+}
+
+// The complex of f cancelled down to about `target` patches, without extrema of valence < 3 nor
+// maxima reached by two border saddles; as the removal takes saddles too (and border saddles
+// make no patch), a complex left more than 10 % short is built again with the shortfall added
+// to the target (twice at most).
 template <class TriangleMesh, class NamedParameters>
 Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
                                                      const NamedParameters& np)
@@ -143,8 +153,9 @@ Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, con
     msc.simplify(1.0, aim);
     msc.remove_low_valence_extrema(3);
     msc.separate_border_saddles();
-    if(10 * msc.saddles().size() >= 9 * target || round == 2) return msc;
-    aim += target - msc.saddles().size();
+    const std::size_t patches = layout_patches(msc);
+    if(10 * patches >= 9 * target || round == 2) return msc;
+    aim += target - patches;
   }
 }
 
@@ -213,7 +224,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       C.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
       const Eigen::VectorXd g = fields.col(static_cast<Eigen::Index>(c));
       const Morse_smale_complex<TriangleMesh> msc = internal::simplified_complex(tm, g, target, np);
-      C.saddles = msc.saddles().size();
+      C.saddles = internal::layout_patches(msc);
       Quasi_dual_atlas atlas(msc, subdivision);
       C.valid = atlas.is_valid();
       if(!C.valid) return;

@@ -30,6 +30,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <map>
 #include <vector>
 
 namespace CGAL {
@@ -230,7 +231,9 @@ inline Quad_soup extract_quad_soup(const Quad_layout& layout, const Seamless_par
 /// chart may reach past its quad's square (empty cells have none of their own): its points are
 /// named by walking from the quad's centre across the sides they lie beyond. Nodes, side points
 /// and interior points get one output point each, so the quad mesh is the atlas's layout
-/// subdivided d × d, conforming and closed by construction; `side_points` stays empty.
+/// subdivided d × d, conforming and closed by construction; `side_points` stays empty. Points
+/// no triangle covers get the mean of their neighbours' positions; points on the soup's border
+/// go to the closest point of the input border.
 inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless_parameterization& uv,
                                    const Layout_geometry& geometry)
 {
@@ -430,6 +433,37 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
       }
     if(!changed) break;
   }
+  // points of the soup's border (its edges met by one quad): onto the input border, at the
+  // closest point of its edges (those located in a fold of the map may lie inside)
+  std::vector<std::array<std::array<double, 3>, 2>> border_edges;
+  for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+    if(C.edge_faces[e][1] == none) border_edges.push_back({geometry.point[C.edge_vertices[e][0]], geometry.point[C.edge_vertices[e][1]]});
+  if(!border_edges.empty())
+  {
+    std::map<std::pair<std::size_t, std::size_t>, int> edge_uses;
+    for(const auto& q : S.quads)
+      for(int a = 0; a < 4; ++a) ++edge_uses[std::minmax(q[a], q[(a + 1) % 4])];
+    std::vector<unsigned char> on_border(next, 0);
+    for(const auto& [edge, uses] : edge_uses)
+      if(uses == 1) on_border[edge.first] = on_border[edge.second] = 1;
+    for(std::size_t g = 0; g < next; ++g)
+    {
+      if(!on_border[g]) continue;
+      const std::array<double, 3> x = S.points[g];
+      double best = std::numeric_limits<double>::infinity();
+      for(const auto& E : border_edges)
+      {
+        std::array<double, 3> u, w;
+        double uu = 0, uw = 0;
+        for(int c = 0; c < 3; ++c) { u[c] = E[1][c] - E[0][c]; w[c] = x[c] - E[0][c]; uu += u[c] * u[c]; uw += u[c] * w[c]; }
+        const double t = uu > 0 ? (std::min)(1., (std::max)(0., uw / uu)) : 0.;
+        std::array<double, 3> y;
+        double dd = 0;
+        for(int c = 0; c < 3; ++c) { y[c] = E[0][c] + t * u[c]; dd += (y[c] - x[c]) * (y[c] - x[c]); }
+        if(dd < best) { best = dd; S.points[g] = y; }
+      }
+    }
+  }
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;
 }
@@ -440,7 +474,8 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
 /// that lowers the smallest scaled Jacobian of its quads below min(its value, ½). Why:
 /// the grid of a fold-free parameterization can still give a quad with a reflex corner where
 /// the map is strongly sheared, mostly at the nodes; relaxing evens the quads out. The
-/// connectivity is untouched; the points stay on the input surface.
+/// connectivity is untouched; the points stay on the input surface, those on the soup's border
+/// where they are.
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                             int iterations = 3)
 {
@@ -469,6 +504,12 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
     std::sort(n.begin(), n.end());
     n.erase(std::unique(n.begin(), n.end()), n.end());
   }
+  // points on the soup's border stay: they lie on the input border, which relaxing would leave
+  std::map<std::pair<std::size_t, std::size_t>, int> edge_uses;
+  for(const auto& q : soup.quads)
+    for(int a = 0; a < 4; ++a) ++edge_uses[std::minmax(q[a], q[(a + 1) % 4])];
+  for(const auto& [edge, uses] : edge_uses)
+    if(uses == 1) neighbours[edge.first].clear(), neighbours[edge.second].clear();
   std::vector<std::vector<std::size_t>> quads_at(soup.points.size());
   for(std::size_t k = 0; k < soup.quads.size(); ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);

@@ -393,12 +393,14 @@ private:
     for(std::size_t n = 0; n < nodes_.size(); ++n)
       if(!nodes_[n].maximum) node_of_vertex_[nodes_[n].vertex] = n;
     cut_vertex_.assign(F, 3);
-    // a collapsed maximum: an endpoint of its border saddle whose flags all lie in its cells
+    // a collapsed maximum: the higher endpoint of its border saddle whose flags all lie in its cells
     for(std::size_t k = 0; k < saddles.size(); ++k)
     {
       if(!collapsed_[k]) continue;
       const std::size_t n = quads_[k].corners[0], t = nodes_[n].extremum;
-      for(std::size_t v : saddle_ab[k])
+      std::array<std::size_t, 2> ends = saddle_ab[k];
+      if(before(ends[0], ends[1])) std::swap(ends[0], ends[1]);   // the higher first (towards the maximum)
+      for(std::size_t v : ends)
       {
         if(node_of_vertex_[v] != none) continue;
         bool inside = true;
