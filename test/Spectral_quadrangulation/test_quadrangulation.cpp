@@ -1056,6 +1056,33 @@ BOOST_AUTO_TEST_CASE(meshes_with_border)
   }
 }
 
+BOOST_AUTO_TEST_CASE(shared_data)
+{
+  // the default call on meshes with and without border from ../shared/data: pure quads, a
+  // manifold closed iff the input is, χ kept, about as many faces as input vertices, the border
+  // on the input's border, and near the input (3 % here: issue 6's 1 % is not met yet on face
+  // and flatmesh, see the README's status)
+  const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
+  BOOST_TEST_REQUIRE(dir != nullptr);
+  for(const char* name : {"face.off", "flatmesh.off", "dome.off", "torus.off", "rocker-arm.off"})
+  {
+    const Mesh m = read(std::string(dir) + "/" + name);
+    const long chi = long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
+    Mesh q;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST_MESSAGE(name << ": " << Qm.quads << " quads for " << m.number_of_vertices() << " vertices, " << R.irregular_nodes
+                            << " irregular nodes, " << Qm.inverted_quads << " inverted, Hausdorff " << Qm.hausdorff_relative);
+    BOOST_TEST(Qm.faces == Qm.quads, name);
+    BOOST_TEST(Qm.manifold, name);
+    BOOST_TEST(Qm.closed == CGAL::is_closed(m), name);
+    BOOST_TEST(Qm.euler_characteristic == chi, name);
+    BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
+    BOOST_TEST(Qm.hausdorff_relative < 0.03, name);
+    if(!CGAL::is_closed(m)) BOOST_TEST(atlas::border_gap(q, m) < 1e-9, name);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
 {
   Mesh empty, q;
