@@ -1,4 +1,4 @@
-// Quadrangulates a closed triangle mesh (default: CGAL's elephant) with the package's defaults
+// Quadrangulates a triangle mesh (default: CGAL's elephant) with the package's defaults
 // and writes the quads next to it as <stem>_quad.off, with a line of figures on stdout.
 // A first version of issue 7's tool: more options are still to come.
 //

@@ -1,7 +1,7 @@
 // Copyright (c) 2026 The CGAL Spectral Quadrangulation authors.
 // SPDX-License-Identifier: LGPL-3.0-or-later OR LicenseRef-Commercial
 //
-// The entry point (DESIGN.md §4): a closed triangle mesh in, a pure-quad mesh out, through the
+// The entry point (DESIGN.md §4): a triangle mesh in (closed or with border), a pure-quad mesh out, through the
 // stages of the package — operators, a band of eigenfunctions near the eigenvalue of the
 // requested size, the Morse–Smale complex of each simplified to that size, the most square of
 // them (E_square at the extrema, Huang et al. 2008 §3.2) among those whose quasi-dual atlas is
@@ -279,7 +279,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
 
 } // namespace internal
 
-/// Quadrangulates the closed triangle mesh `tm` into `qm` (a model of
+/// Quadrangulates the triangle mesh `tm` (closed or with border) into `qm` (a model of
 /// `MutableFaceGraph`, cleared first; written only when the whole result is valid).
 ///
 /// \cgalNamedParamsBegin
@@ -312,7 +312,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
 /// \cgalNamedParamsEnd
 /// `np_out` may give the output's `vertex_point_map`.
 /// \throws Invalid_input for a mesh the operators refuse (empty, not triangle, non-manifold,
-///   degenerate, non-finite), a mesh with a border, several components together with per-element
+///   degenerate, non-finite), several components together with per-element
 ///   maps or index maps in `np_in` (each component is otherwise quadrangulated on its own, the
 ///   requested size shared by area), conflicting or
 ///   non-positive sizes, a subdivision below 1, fewer than 2 candidates.
@@ -430,7 +430,7 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   return R;
 }
 
-/// In place: `mesh` (closed, connected, triangles) is replaced by its quadrangulation; on any
+/// In place: `mesh` (triangles, closed or with border) is replaced by its quadrangulation; on any
 /// exception it is left unchanged. Named parameters as for the two-mesh overload.
 template <class PolygonMesh, class NP = parameters::Default_named_parameters,
           std::enable_if_t<internal::is_named_parameters<NP>::value, int> = 0>
