@@ -38,6 +38,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <set>
 #include <vector>
 
 namespace CGAL {
@@ -753,6 +754,33 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
                                     [&](std::size_t h) { return atlas.node_uv(h); }, [](std::size_t) { return false; }, S, np);
   };
   solve();
+  // Border corners (angle sum off π by more than 45°) that are not nodes: each is pinned to the
+  // grid line nearest to where it slid, so that a grid point lands on it and the output keeps
+  // the corner (a side of the layout may then bend there); not onto a node's line, nor two
+  // corners of one side onto the same line.
+  {
+    std::vector<double> angle_sum(V, 0.);
+    for(std::size_t t = 0; t < F; ++t)
+      for(std::size_t k = 0; k < 3; ++k) angle_sum[C.face_vertices[t][k]] += std::atan2(1., geometry.cotangent[t][k]);
+    const double d = atlas.subdivision();
+    std::set<std::array<long, 4>> taken;   // home chart, side direction, side line, grid line
+    bool pinned = false;
+    for(std::size_t v = 0; v < V; ++v)
+    {
+      if(dofs[v].count != 1 || std::abs(angle_sum[v] - CGAL_PI) < 0.25 * CGAL_PI) continue;
+      const int free = std::abs(dofs[v].B[0][0]) > 0.5 ? 0 : 1;   // the coordinate along the side
+      const long line = std::lround(S.uv[v][free]);
+      const long along = ((line % long(d)) + long(d)) % long(d);
+      if(along == 0 || !taken.insert({long(S.home_patch[v]), long(free), std::lround(dofs[v].a[1 - free]), line}).second) continue;
+      std::array<double, 2> u = S.uv[v];
+      u[free] = double(line);
+      u[1 - free] = dofs[v].a[1 - free];
+      dofs[v].count = 0;
+      dofs[v].a = u;
+      pinned = true;
+    }
+    if(pinned) solve();
+  }
   auto untangle = [&]() {
     if(S.flipped_faces > 0)
       S.flipped_faces = internal::untangle(C, HE, dofs, [&](std::size_t v) { return atlas.is_node(v); }, S);
