@@ -32,6 +32,18 @@ static double peak_memory_mb()
   return double(usage.ru_maxrss) / 1024.;   // kilobytes on Linux
 }
 
+// One line per stage on stderr (nothing with --quiet).
+struct Progress
+{
+  bool quiet = false;
+  void stage_started(SQ::Quadrangulation_stage) {}
+  void stage_finished(SQ::Quadrangulation_stage s, double seconds)
+  {
+    if(!quiet) std::cerr << "quadrangulate: " << SQ::stage_name(s) << " done in " << seconds << " s\n";
+  }
+  bool should_stop() { return false; }
+};
+
 int main(int argc, char** argv)
 {
   std::vector<std::string> files;
@@ -88,7 +100,7 @@ int main(int argc, char** argv)
   try
   {
     auto run = [&](const auto& np) {
-      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2);
+      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet});
       return feature_angle >= 0 ? CGAL::spectral_quadrangulate(mesh, quads, np2.feature_angle(feature_angle))
                                 : CGAL::spectral_quadrangulate(mesh, quads, np2);
     };

@@ -16,6 +16,7 @@
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_H
 #define CGAL_SPECTRAL_QUADRANGULATION_H
 
+#include <CGAL/Spectral_quadrangulation/Default_visitor.h>
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
 #include <CGAL/Spectral_quadrangulation/direction_field.h>
@@ -142,7 +143,21 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   if(!choose_parameter(get_parameter(np_in, internal_np::use_quasi_dual_complex), true))
     internal::throw_invalid_input("only the quasi-dual complex is implemented (use_quasi_dual_complex(false) is not)");
 
+  // progress and cancellation: asked before and after every stage (never once qm is written)
+  Default_visitor default_visitor;
+  auto&& given_visitor = choose_parameter(parameters::get_parameter_reference(np_in, internal_np::visitor), default_visitor);
+  typedef std::remove_reference_t<decltype(given_visitor)> Given_visitor;
+  // one given by value is stored const in the pack: its copy is used (std::ref keeps the caller's)
+  std::conditional_t<std::is_const_v<Given_visitor>, std::remove_cv_t<Given_visitor>, Given_visitor&> visitor = given_visitor;
+  auto check_stop = [&](Quadrangulation_stage s, bool after) {
+    if(visitor.should_stop())
+      throw Quadrangulation_cancelled(std::string("cancelled by the visitor ") + (after ? "after " : "before ") + stage_name(s));
+  };
+  auto begin_stage = [&](Quadrangulation_stage s) { check_stop(s, false); visitor.stage_started(s); };
+  auto end_stage = [&](Quadrangulation_stage s, double seconds) { visitor.stage_finished(s, seconds); check_stop(s, true); };
+
   // the operators check the mesh (and leave it untouched when they refuse it)
+  begin_stage(Quadrangulation_stage::operators);
   auto t = Clock::now();
   Discrete_operators ops = Spectral_quadrangulation::compute_discrete_operators(tm, np_in);
   double patches;
@@ -181,17 +196,20 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
     for(auto v : get_parameter(np_in, internal_np::node_vertices)) nodes.push_back(get(vim, v));
   }
   R.seconds_operators = internal::seconds_between(t, Clock::now());
+  end_stage(Quadrangulation_stage::operators, R.seconds_operators);
 
   // orientation: the user's direction map (already in the frames), else the automatic cross field
   Eigen::VectorXd orientation_weights;
   if(!user_direction && w1 > 0)
   {
+    begin_stage(Quadrangulation_stage::direction_field);
     t = Clock::now();
     const Direction_field F = compute_direction_field(tm, parameters::combine(np_in, parameters::edge_is_constrained_map(flags)));
     orient_frames(ops, F.angle);
     orientation_weights = F.anisotropy;
     R.direction_singularities = F.number_of_singularities;
     R.seconds_direction_field = internal::seconds_between(t, Clock::now());
+    end_stage(Quadrangulation_stage::direction_field, R.seconds_direction_field);
   }
   if constexpr(!is_default_parameter<NPin, internal_np::direction_weight_map_t>::value)
   {
@@ -207,6 +225,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
     }
   }
 
+  begin_stage(Quadrangulation_stage::eigenfunction_selection);
   Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, candidates, d, np_in);
   R.candidates = selection.candidates.size();
   for(const Candidate_score& c : selection.candidates) R.valid_candidates += c.valid;
@@ -217,6 +236,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
                                   " tried)");
   R.e_square = selection.e_square;
   R.eigenvalue = selection.eigenvalue;
+  end_stage(Quadrangulation_stage::eigenfunction_selection, R.seconds_eigenfunctions + R.seconds_selection);
 
   // the constrained eigenproblem from the selected eigenfunction; its layout is used when valid
   // and within ±15 % of the size (else the selection's, reported)
@@ -224,6 +244,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   const bool align = w2 > 0 && lines.number_of_edges > 0;
   if(w1 > 0 || align || !nodes.empty())
   {
+    begin_stage(Quadrangulation_stage::constrained_eigenproblem);
     t = Clock::now();
     Constrained_eigenproblem_options o;
     o.orientation_weight = w1;
@@ -249,6 +270,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
       R.residual_energy = C.residual_energy;
     }
     R.seconds_constrained = internal::seconds_between(t, Clock::now());
+    end_stage(Quadrangulation_stage::constrained_eigenproblem, R.seconds_constrained);
   }
 
   t = Clock::now();
@@ -261,16 +283,20 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   R.seconds_selection += internal::seconds_between(t, Clock::now());
 
   // parameterization, grid, relaxation
+  begin_stage(Quadrangulation_stage::parameterization);
   const Layout_geometry G = make_layout_geometry(tm, np_in);
   const Seamless_parameterization S = compute_seamless_parameterization(atlas, G, true, np_in);
   R.parameterization_folds = S.flipped_faces;
   R.seconds_parameterization = S.seconds;
+  end_stage(Quadrangulation_stage::parameterization, R.seconds_parameterization);
+  begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
   Quad_soup soup = extract_quad_soup(atlas, S, G);
   relax_quad_soup(soup, atlas.complex(), G, 3);
   R.unlocated_samples = soup.unlocated_samples;
   quad_soup_to_mesh(soup, qm, np_out);
   R.seconds_extraction = internal::seconds_between(t, Clock::now());
+  visitor.stage_finished(Quadrangulation_stage::extraction, R.seconds_extraction);
   R.output_vertices = num_vertices(qm);
   R.output_faces = num_faces(qm);
   R.seconds_total = internal::seconds_between(start, Clock::now());
@@ -309,6 +335,8 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
 ///     not implemented.\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_point_map, index maps} as in CGAL.\cgalParamNEnd
 ///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
+///   \cgalParamNBegin{visitor} told when each stage starts and ends, asked whether to stop
+///     (see Default_visitor.h; pass `std::ref(v)` to keep its state). Default: none.\cgalParamNEnd
 /// \cgalNamedParamsEnd
 /// `np_out` may give the output's `vertex_point_map`.
 /// \throws Invalid_input for a mesh the operators refuse (empty, not triangle, non-manifold,
@@ -316,6 +344,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
 ///   maps or index maps in `np_in` (each component is otherwise quadrangulated on its own, the
 ///   requested size shared by area), conflicting or
 ///   non-positive sizes, a subdivision below 1, fewer than 2 candidates.
+/// \throws Quadrangulation_cancelled when the visitor asked to stop; `qm` is then untouched.
 /// \throws Quadrangulation_failure when no candidate gives a valid layout, or the quads do not
 ///   form a polygon mesh. `qm` is then untouched.
 template <class TriangleMesh, class QuadMesh, class NPin = parameters::Default_named_parameters,

@@ -1083,6 +1083,63 @@ BOOST_AUTO_TEST_CASE(shared_data)
   }
 }
 
+// Records the stages a run visits; asks to stop once `stop_after` has finished.
+struct Stage_recorder
+{
+  std::vector<std::pair<SQ::Quadrangulation_stage, bool>> events;   // (stage, started)
+  int stop_after = -1;
+  void stage_started(SQ::Quadrangulation_stage s) { events.push_back({s, true}); }
+  void stage_finished(SQ::Quadrangulation_stage s, double seconds)
+  {
+    events.push_back({s, false});
+    BOOST_TEST(seconds >= 0.);
+  }
+  bool should_stop() { return stop_after >= 0 && !events.empty() && !events.back().second && int(events.back().first) == stop_after; }
+};
+
+BOOST_AUTO_TEST_CASE(visitor_sees_every_stage_and_can_cancel)
+{
+  const Mesh m = unit_sphere(3);
+  for(double w1 : {0., 0.5})
+  {
+    Stage_recorder rec;
+    Mesh q;
+    CGAL::spectral_quadrangulate(m, q, SQP::orientation_weight(w1).visitor(std::ref(rec)));
+    // every stage started then finished, in the stages' order, each once
+    BOOST_TEST_REQUIRE(rec.events.size() % 2 == 0u);
+    for(std::size_t i = 0; i < rec.events.size(); i += 2)
+    {
+      BOOST_TEST(rec.events[i].second);
+      BOOST_TEST(!rec.events[i + 1].second);
+      BOOST_TEST(int(rec.events[i].first) == int(rec.events[i + 1].first));
+      if(i > 0) BOOST_TEST(int(rec.events[i].first) > int(rec.events[i - 1].first));
+    }
+    std::set<int> seen;
+    for(const auto& e : rec.events) seen.insert(int(e.first));
+    const std::set<int> always{int(SQ::Quadrangulation_stage::operators), int(SQ::Quadrangulation_stage::eigenfunction_selection),
+                               int(SQ::Quadrangulation_stage::parameterization), int(SQ::Quadrangulation_stage::extraction)};
+    for(int s : always) BOOST_TEST(seen.count(s) == 1u);
+    BOOST_TEST(seen.count(int(SQ::Quadrangulation_stage::direction_field)) == (w1 > 0 ? 1u : 0u));
+    BOOST_TEST(seen.count(int(SQ::Quadrangulation_stage::constrained_eigenproblem)) == (w1 > 0 ? 1u : 0u));
+  }
+  // cancelled after each stage in turn: the exception, nothing written, the input unchanged
+  for(SQ::Quadrangulation_stage s : {SQ::Quadrangulation_stage::operators, SQ::Quadrangulation_stage::eigenfunction_selection,
+                                     SQ::Quadrangulation_stage::parameterization})
+  {
+    Stage_recorder rec;
+    rec.stop_after = int(s);
+    Mesh q;
+    BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(m, q, SQP::visitor(std::ref(rec))), SQ::Quadrangulation_cancelled);
+    BOOST_TEST(q.number_of_faces() == 0u);
+    BOOST_TEST(int(rec.events.back().first) == int(s));
+    Mesh in_place = m;
+    rec.events.clear();
+    BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(in_place, SQP::visitor(std::ref(rec))), SQ::Quadrangulation_cancelled);
+    BOOST_TEST(in_place.number_of_faces() == m.number_of_faces());
+    BOOST_TEST(in_place.point(*in_place.vertices().begin()) == m.point(*m.vertices().begin()));
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
 {
   Mesh empty, q;

@@ -28,6 +28,14 @@ public:
   explicit Quadrangulation_failure(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// Thrown when the visitor asked to stop (see Default_visitor.h); nothing the caller owns has
+/// been modified.
+class Quadrangulation_cancelled : public std::runtime_error
+{
+public:
+  explicit Quadrangulation_cancelled(const std::string& what) : std::runtime_error(what) {}
+};
+
 } // namespace Spectral_quadrangulation
 } // namespace CGAL
 
