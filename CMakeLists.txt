@@ -69,6 +69,12 @@ if(NOT EXISTS "${SQ_SHARED_DATA_DIR}/README.md")
   set(SQ_SHARED_DATA_DIR "")
 endif()
 
+# One CI configuration builds the tests under AddressSanitizer and UndefinedBehaviorSanitizer.
+option(SQ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(SQ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 add_subdirectory(examples/Spectral_quadrangulation)
 if(BUILD_TESTING AND TARGET Boost::unit_test_framework)
   add_subdirectory(test/Spectral_quadrangulation)

@@ -160,6 +160,10 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   begin_stage(Quadrangulation_stage::operators);
   auto t = Clock::now();
   Discrete_operators ops = Spectral_quadrangulation::compute_discrete_operators(tm, np_in);
+  if(num_vertices(tm) < 2 * candidates + 2)
+    internal::throw_invalid_input("the mesh has " + std::to_string(num_vertices(tm)) + " vertices: too few for a band of " +
+                                  std::to_string(candidates) + " eigenfunctions (at least " + std::to_string(2 * candidates + 2) +
+                                  " are needed)");
   double patches;
   if constexpr(!is_default_parameter<NPin, internal_np::number_of_patches_t>::value)
     patches = share * double(get_parameter(np_in, internal_np::number_of_patches));

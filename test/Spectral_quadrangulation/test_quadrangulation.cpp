@@ -1140,6 +1140,86 @@ BOOST_AUTO_TEST_CASE(visitor_sees_every_stage_and_can_cancel)
   }
 }
 
+// The documented outcomes of a call: a valid pure-quad result, or Invalid_input /
+// Quadrangulation_failure with nothing written and the input unchanged.
+void documented_outcome(Mesh m, const std::string& what, bool must_refuse)
+{
+  const Mesh before = m;
+  Mesh q;
+  bool refused = false;
+  try
+  {
+    CGAL::spectral_quadrangulate(m, q);
+    const auto Qm = SQ::compute_quad_mesh_quality(q);
+    BOOST_TEST(Qm.faces == Qm.quads, what);
+    BOOST_TEST(Qm.faces > 0u, what);
+  }
+  catch(const SQ::Invalid_input& e) { refused = true; BOOST_TEST_MESSAGE(what << ": Invalid_input: " << e.what()); }
+  catch(const SQ::Quadrangulation_failure& e) { refused = true; BOOST_TEST_MESSAGE(what << ": Quadrangulation_failure: " << e.what()); }
+  if(must_refuse) BOOST_TEST(refused, what);
+  if(refused) BOOST_TEST(q.number_of_faces() == 0u, what);
+  // the input is untouched either way, and the in-place call refuses or succeeds the same way
+  BOOST_TEST(m.number_of_vertices() == before.number_of_vertices(), what);
+  BOOST_TEST(m.number_of_faces() == before.number_of_faces(), what);
+  Mesh in_place = before;
+  try { CGAL::spectral_quadrangulate(in_place); BOOST_TEST(!refused, what); }
+  catch(const std::exception&)
+  {
+    BOOST_TEST(refused, what);
+    BOOST_TEST(in_place.number_of_faces() == before.number_of_faces(), what);
+    BOOST_TEST(in_place.number_of_vertices() == before.number_of_vertices(), what);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_end_to_end)
+{
+  documented_outcome(Mesh(), "empty mesh", true);
+  Mesh quad;
+  {
+    auto a = quad.add_vertex(Point(0, 0, 0)), b = quad.add_vertex(Point(1, 0, 0)), c = quad.add_vertex(Point(1, 1, 0)),
+         d = quad.add_vertex(Point(0, 1, 0));
+    quad.add_face(a, b, c, d);
+  }
+  documented_outcome(quad, "a quad face", true);
+  Mesh bowtie;
+  {
+    auto o = bowtie.add_vertex(Point(0, 0, 0)), a = bowtie.add_vertex(Point(1, 0, 0)), b = bowtie.add_vertex(Point(1, 1, 0));
+    auto c = bowtie.add_vertex(Point(-1, 0, 0)), d = bowtie.add_vertex(Point(-1, -1, 0));
+    bowtie.add_face(o, a, b);
+    bowtie.add_face(o, c, d);
+  }
+  documented_outcome(bowtie, "a non-manifold vertex", true);
+  Mesh flat = planar_grid(8, 8);
+  flat.point(Vertex(10)) = Point(flat.point(Vertex(9)).x(), flat.point(Vertex(9)).y(), 0.);   // two vertices at one place
+  documented_outcome(flat, "zero-area faces", true);
+  Mesh nan = unit_sphere(2);
+  nan.point(Vertex(7)) = Point(0, std::nan(""), 0);
+  documented_outcome(nan, "a NaN coordinate", true);
+  Mesh triangle;
+  triangle.add_face(triangle.add_vertex(Point(0, 0, 0)), triangle.add_vertex(Point(1, 0, 0)), triangle.add_vertex(Point(0, 1, 0)));
+  documented_outcome(triangle, "a single triangle", false);
+  Mesh tetrahedron;
+  {
+    auto a = tetrahedron.add_vertex(Point(1, 1, 1)), b = tetrahedron.add_vertex(Point(1, -1, -1)),
+         c = tetrahedron.add_vertex(Point(-1, 1, -1)), d = tetrahedron.add_vertex(Point(-1, -1, 1));
+    tetrahedron.add_face(a, b, c); tetrahedron.add_face(a, c, d); tetrahedron.add_face(a, d, b); tetrahedron.add_face(b, d, c);
+  }
+  documented_outcome(tetrahedron, "a tetrahedron", false);
+  // absurd targets: clamped to the smallest layout (6 patches) and to one patch per 8 vertices
+  const Mesh ball = unit_sphere(3);
+  for(double faces : {1., 1e9})
+  {
+    Mesh q;
+    CGAL::spectral_quadrangulate(ball, q, SQP::number_of_faces(faces));
+    const auto Qm = SQ::compute_quad_mesh_quality(q);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 2);
+    if(faces > 1) BOOST_TEST(double(Qm.quads) <= 2. * double(ball.number_of_vertices()));
+    else BOOST_TEST(Qm.quads <= 6u * 9u * 2u);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
 {
   Mesh empty, q;
