@@ -2,9 +2,9 @@
 // and writes the quads next to it as <stem>_quad.off, with a line of figures on stdout.
 // A first version of issue 7's tool: more options are still to come.
 //
-// usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]
+// usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]
 //                      [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]
-//                      [--features ANGLE|none] [--report FILE.json] [--quiet]
+//                      [--features ANGLE|none] [--primal] [--threads N] [--report FILE.json] [--quiet]
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -15,7 +15,13 @@
 
 #include <sys/resource.h>
 
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/global_control.h>
+#endif
+
+#include <cstdio>
 #include <fstream>
+#include <memory>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -30,6 +36,24 @@ static double peak_memory_mb()
   rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   return double(usage.ru_maxrss) / 1024.;   // kilobytes on Linux
+}
+
+// A string as the inside of a JSON string literal.
+static std::string json_escaped(const std::string& x)
+{
+  std::string y;
+  for(unsigned char c : x)
+  {
+    if(c == '"' || c == '\\') { y += '\\'; y += char(c); }
+    else if(c < 0x20)
+    {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      y += buf;
+    }
+    else y += char(c);
+  }
+  return y;
 }
 
 // One line per stage on stderr (nothing with --quiet).
@@ -51,9 +75,14 @@ int main(int argc, char** argv)
   bool quiet = false;
   double faces = 0, patches = 0, w1 = 0, w2 = 1.0, feature_angle = -1;
   int d = 3;
-  const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P] [--subdivision D]\n"
+  double edge_length = 0;
+  int threads = 0;
+  bool primal = false;
+  const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]\n"
                       "                     [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]\n"
-                      "                     [--features ANGLE|none] [--report FILE.json] [--quiet]\n";
+                      "                     [--features ANGLE|none] [--primal] [--threads N] [--report FILE.json] [--quiet]\n"
+                      "INPUT defaults to CGAL's meshes/elephant.off, OUTPUT to <input-stem>_quad.off.\n"
+                      "exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage\n";
   for(int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -64,6 +93,9 @@ int main(int argc, char** argv)
     };
     if(arg == "--faces") faces = value();
     else if(arg == "--patches") patches = value();
+    else if(arg == "--edge-length") edge_length = value();
+    else if(arg == "--threads") threads = static_cast<int>(value());
+    else if(arg == "--primal") primal = true;
     else if(arg == "--subdivision") d = static_cast<int>(value());
     else if(arg == "--orientation-weight") w1 = value();
     else if(arg == "--alignment-weight") w2 = value();
@@ -87,7 +119,12 @@ int main(int argc, char** argv)
     else if(!arg.empty() && arg[0] == '-') { std::cerr << "quadrangulate: unknown option " << arg << "\n"; return 64; }
     else files.push_back(arg);
   }
-  if(files.size() > 2 || (faces > 0 && patches > 0)) { std::cerr << "quadrangulate: bad usage (see --help)\n"; return 64; }
+  if(files.size() > 2 || int(faces > 0) + int(patches > 0) + int(edge_length > 0) > 1 || threads < 0)
+  { std::cerr << "quadrangulate: bad usage (see --help)\n"; return 64; }
+#ifdef CGAL_LINKED_WITH_TBB
+  std::unique_ptr<tbb::global_control> limit;
+  if(threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+#endif
   const std::string input = files.empty() ? CGAL::data_file_path("meshes/elephant.off") : files[0];
   std::string output = files.size() > 1 ? files[1] : input.substr(0, input.find_last_of('.')) + "_quad.off";
   if(files.empty()) output = "elephant_quad.off";
@@ -100,13 +137,14 @@ int main(int argc, char** argv)
   try
   {
     auto run = [&](const auto& np) {
-      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet});
+      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet}).use_quasi_dual_complex(!primal);
       return feature_angle >= 0 ? CGAL::spectral_quadrangulate(mesh, quads, np2.feature_angle(feature_angle))
                                 : CGAL::spectral_quadrangulate(mesh, quads, np2);
     };
     SQ::Quadrangulation_report R;
     if(patches > 0) R = run(SQP::number_of_patches(patches));
     else if(faces > 0) R = run(SQP::number_of_faces(faces));
+    else if(edge_length > 0) R = run(SQP::target_edge_length(edge_length));
     else R = run(SQP::number_of_candidate_eigenfunctions(8));
     const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
     if(!CGAL::IO::write_polygon_mesh(output, quads, CGAL::parameters::stream_precision(17)))
@@ -122,9 +160,9 @@ int main(int argc, char** argv)
       auto euler = [](const Mesh& m) {
         return long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
       };
-      out << "{\"input\":{\"file\":\"" << input << "\",\"vertices\":" << mesh.number_of_vertices()
+      out << "{\"input\":{\"file\":\"" << json_escaped(input) << "\",\"vertices\":" << mesh.number_of_vertices()
           << ",\"faces\":" << mesh.number_of_faces() << ",\"euler\":" << euler(mesh) << ",\"components\":" << R.components << "},"
-          << "\"output\":{\"file\":\"" << output << "\",\"vertices\":" << Q.vertices << ",\"faces\":" << Q.faces
+          << "\"output\":{\"file\":\"" << json_escaped(output) << "\",\"vertices\":" << Q.vertices << ",\"faces\":" << Q.faces
           << ",\"quads\":" << Q.quads << ",\"irregular_interior\":" << Q.irregular_interior
           << ",\"irregular_boundary\":" << Q.irregular_boundary << ",\"euler\":" << Q.euler_characteristic
           << ",\"closed\":" << (Q.closed ? "true" : "false") << ",\"manifold\":" << (Q.manifold ? "true" : "false")
