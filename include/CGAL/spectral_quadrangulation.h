@@ -10,7 +10,9 @@
 // The selected eigenfunction is then twisted by the constrained eigenproblem (orientation along
 // the user's or the automatic cross field, alignment to feature lines, node constraints), and
 // the constrained field's layout replaces the selection's when it is valid and of the size asked.
-// Several components are quadrangulated one by one. On a mesh with border the complex is the
+// The caller's mesh is first copied into a canonical Surface_mesh (its numbering, faces from their
+// smallest vertex), so that the output does not depend on the data structure and the stages are
+// compiled once. Several components are quadrangulated one by one. On a mesh with border the complex is the
 // Neumann one (the half of the doubled surface's), the border made of quad sides by the atlas,
 // and the border vertices slide along them.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_H
@@ -30,19 +32,25 @@
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
-#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
-#include <CGAL/boost/graph/Face_filtered_graph.h>
-#include <CGAL/boost/graph/copy_face_graph.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/helpers.h>
+#include <CGAL/property_map.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstdint>
+#include <functional>
 #include <cmath>
 #include <cstddef>
 #include <limits>
 #include <optional>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace CGAL {
 namespace Spectral_quadrangulation {
@@ -100,137 +108,392 @@ inline double seconds_between(std::chrono::steady_clock::time_point a, std::chro
 {
   return std::chrono::duration<double>(b - a).count();
 }
-} // namespace internal
 
-namespace internal {
+typedef CGAL::Exact_predicates_inexact_constructions_kernel Canonical_kernel;
+typedef CGAL::Surface_mesh<Canonical_kernel::Point_3> Canonical_mesh;
 
-// One connected component; `share` of the requested number of faces or patches goes to it.
-template <class TriangleMesh, class QuadMesh, class NPin, class NPout>
-Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh& qm, const NPin& np_in,
-                                               const NPout& np_out, double share)
+// The caller's mesh as every stage sees it: a Surface_mesh whose numbering depends only on the
+// points and triangles (vertices along a Morton curve, faces by their vertex triples, each face
+// from its smallest vertex), with the per-element maps copied beside it. The same triangles in a
+// Surface_mesh, a Polyhedron_3 or an OpenMesh, numbered in any order, give the same output, and
+// the stages are compiled once whatever the caller's types. Not copyable: the maps name `mesh`.
+struct Canonical_input
+{
+  typedef Canonical_mesh::Vertex_index Vertex;
+  typedef Canonical_mesh::Edge_index Edge;
+  Canonical_mesh mesh;
+  Canonical_mesh::Property_map<Vertex, double> sizing;                         // 1 unless given
+  Canonical_mesh::Property_map<Vertex, Canonical_kernel::Vector_3> direction;  // read when has_direction
+  Canonical_mesh::Property_map<Edge, bool> feature;                            // read when has_features
+  bool has_direction = false, has_features = false;
+  std::vector<double> direction_weight;   // per vertex; empty when not given
+  std::vector<std::size_t> nodes;         // node constraints (vertex indices)
+
+  Canonical_input()
+  {
+    sizing = mesh.add_property_map<Vertex, double>("v:sq_sizing", 1.).first;
+    direction = mesh.add_property_map<Vertex, Canonical_kernel::Vector_3>("v:sq_direction", CGAL::NULL_VECTOR).first;
+    feature = mesh.add_property_map<Edge, bool>("e:sq_feature", false).first;
+  }
+  Canonical_input(const Canonical_input&) = delete;
+  Canonical_input& operator=(const Canonical_input&) = delete;
+
+  // the face's vertex indices from its smallest one, in its order
+  std::array<std::size_t, 3> triangle(Canonical_mesh::Face_index f) const
+  {
+    std::array<std::size_t, 3> t{};
+    std::size_t k = 0;
+    for(auto v : vertices_around_face(mesh.halfedge(f), mesh))
+      if(k < 3) t[k++] = std::size_t(v);
+    std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+    return t;
+  }
+  void add_triangle(const std::array<std::size_t, 3>& t, std::size_t index)
+  {
+    if(mesh.add_face(Vertex(Canonical_mesh::size_type(t[0])), Vertex(Canonical_mesh::size_type(t[1])),
+                     Vertex(Canonical_mesh::size_type(t[2]))) == Canonical_mesh::null_face())
+      throw_invalid_input("face " + std::to_string(index) + " cannot be joined to the others (non-manifold or misoriented)");
+  }
+};
+
+// The rank of each point along a Morton (Z-order) curve over the bounding box, 21 bits an axis;
+// ties by coordinates, then by index. It depends on the points only, and keeps neighbours close
+// in memory (the fit and the solvers read the rings).
+inline std::vector<std::size_t> morton_ranks(const std::vector<Canonical_kernel::Point_3>& points)
+{
+  const std::size_t n = points.size();
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  for(std::size_t i = 0; i < n; ++i)
+    for(int k = 0; k < 3; ++k)
+    {
+      lo[k] = i == 0 ? points[i][k] : (std::min)(lo[k], points[i][k]);
+      hi[k] = i == 0 ? points[i][k] : (std::max)(hi[k], points[i][k]);
+    }
+  const double extent = (std::max)({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], std::numeric_limits<double>::min()});
+  std::vector<std::uint64_t> key(n, 0);
+  for(std::size_t i = 0; i < n; ++i)
+    for(int k = 0; k < 3; ++k)
+    {
+      const std::uint64_t c = std::uint64_t((std::min)(2097151., std::floor((points[i][k] - lo[k]) / extent * 2097152.)));
+      for(int b = 0; b < 21; ++b) key[i] |= ((c >> b) & 1u) << (3 * b + k);
+    }
+  std::vector<std::size_t> order(n);
+  for(std::size_t i = 0; i < n; ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if(key[a] != key[b]) return key[a] < key[b];
+    for(int k = 0; k < 3; ++k)
+      if(points[a][k] != points[b][k]) return points[a][k] < points[b][k];
+    return a < b;
+  });
+  std::vector<std::size_t> rank(n);
+  for(std::size_t r = 0; r < n; ++r) rank[order[r]] = r;
+  return rank;
+}
+
+// The caller's mesh and maps into `in`, after the input checks (in the caller's numbering).
+template <class TriangleMesh, class NamedParameters>
+void make_canonical_input(const TriangleMesh& tm, const NamedParameters& np, Canonical_input& in)
 {
   using parameters::choose_parameter;
   using parameters::get_parameter;
   using parameters::is_default_parameter;
-  typedef std::chrono::steady_clock Clock;
-  const auto start = Clock::now();
-  Quadrangulation_report R;
-  R.input_vertices = num_vertices(tm);
-  R.input_faces = num_faces(tm);
-  R.input_euler = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) + static_cast<long>(num_faces(tm));
+  typedef Canonical_input::Vertex Vertex;
+  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point), CGAL::get_const_property_map(CGAL::vertex_point, tm));
+  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+  const auto fim = CGAL::get_initialized_face_index_map(tm, np);
+  const Point_geometry<TriangleMesh, std::decay_t<decltype(vpm)>> geometry(tm, vpm);
+  check_triangle_mesh(tm, vpm, vim, fim, geometry);
 
-  // size parameters
+  // the canonical numbering: vertices along a Morton curve of their points in the bounding box
+  // (ties by coordinates, then by the caller's index), faces by their vertex triples
+  const std::size_t n = num_vertices(tm);
+  std::vector<Canonical_kernel::Point_3> points(n);
+  for(auto v : vertices(tm))
+  {
+    const auto& p = get(vpm, v);
+    points[get(vim, v)] = Canonical_kernel::Point_3(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+  }
+  const std::vector<std::size_t> rank = morton_ranks(points);
+  auto index = [&](auto v) { return Vertex(Canonical_mesh::size_type(rank[get(vim, v)])); };
+  std::vector<Canonical_kernel::Point_3> ordered(n);
+  for(std::size_t i = 0; i < n; ++i) ordered[rank[i]] = points[i];
+  in.mesh.reserve(Canonical_mesh::size_type(n), Canonical_mesh::size_type(num_edges(tm)), Canonical_mesh::size_type(num_faces(tm)));
+  for(const auto& p : ordered) in.mesh.add_vertex(p);
+  std::vector<std::array<std::size_t, 4>> triangles;   // three vertices, then the caller's face index
+  triangles.reserve(num_faces(tm));
+  for(auto f : faces(tm))
+  {
+    std::array<std::size_t, 4> t{0, 0, 0, get(fim, f)};
+    std::size_t k = 0;
+    for(auto h : halfedges_around_face(halfedge(f, tm), tm)) t[k++] = rank[get(vim, target(h, tm))];
+    std::rotate(t.begin(), std::min_element(t.begin(), t.begin() + 3), t.begin() + 3);
+    triangles.push_back(t);
+  }
+  std::sort(triangles.begin(), triangles.end());
+  for(const auto& t : triangles) in.add_triangle({t[0], t[1], t[2]}, t[3]);
+
+  if constexpr(!is_default_parameter<NamedParameters, internal_np::sizing_map_t>::value)
+  {
+    const auto sizing = get_parameter(np, internal_np::sizing_map);
+    for(auto v : vertices(tm))
+    {
+      const double h = CGAL::to_double(get(sizing, v));
+      if(!(std::isfinite(h) && h > 0))
+        throw_invalid_input("sizing_map gives " + std::to_string(h) + " at vertex " + std::to_string(get(vim, v)) +
+                            "; sizes must be finite and positive");
+      in.sizing[index(v)] = h;
+    }
+  }
+  if constexpr(!is_default_parameter<NamedParameters, internal_np::direction_map_t>::value)
+  {
+    const auto dmap = get_parameter(np, internal_np::direction_map);
+    in.has_direction = true;
+    for(auto v : vertices(tm))
+    {
+      const auto& d = get(dmap, v);
+      in.direction[index(v)] = Canonical_kernel::Vector_3(CGAL::to_double(d.x()), CGAL::to_double(d.y()), CGAL::to_double(d.z()));
+    }
+  }
+  if constexpr(!is_default_parameter<NamedParameters, internal_np::direction_weight_map_t>::value)
+  {
+    const auto wmap = get_parameter(np, internal_np::direction_weight_map);
+    in.direction_weight.assign(n, 0.);
+    for(auto v : vertices(tm))
+    {
+      const double w = CGAL::to_double(get(wmap, v));
+      if(!(w >= 0) || !std::isfinite(w))
+        throw_invalid_input("direction_weight_map gives " + std::to_string(w) + " at vertex " + std::to_string(get(vim, v)));
+      in.direction_weight[rank[get(vim, v)]] = w;
+    }
+  }
+  if constexpr(!is_default_parameter<NamedParameters, internal_np::edge_is_constrained_t>::value)
+  {
+    const auto ecm = get_parameter(np, internal_np::edge_is_constrained);
+    in.has_features = true;
+    for(auto e : edges(tm))
+      if(get(ecm, e))
+        in.feature[edge(halfedge(index(source(halfedge(e, tm), tm)), index(target(halfedge(e, tm), tm)), in.mesh).first, in.mesh)] = true;
+  }
+  if constexpr(!is_default_parameter<NamedParameters, internal_np::node_vertices_t>::value)
+    for(auto v : get_parameter(np, internal_np::node_vertices)) in.nodes.push_back(rank[get(vim, v)]);
+}
+
+// The faces of component `c` of `in`, with their maps, into `out`, numbered canonically on
+// their own (a component gives the same output as the same triangles alone).
+inline void restrict_canonical_input(const Canonical_input& in, const std::vector<std::size_t>& component, std::size_t c,
+                                     Canonical_input& out)
+{
+  typedef Canonical_input::Vertex Vertex;
+  auto vertex = [](std::size_t i) { return Vertex(Canonical_mesh::size_type(i)); };
+  const std::size_t none = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> renumber(in.mesh.number_of_vertices(), none), kept;
+  for(auto f : in.mesh.faces())
+    if(component[std::size_t(f)] == c)
+      for(std::size_t v : in.triangle(f)) renumber[v] = 0;
+  std::vector<Canonical_kernel::Point_3> points;
+  for(std::size_t v = 0; v < renumber.size(); ++v)
+    if(renumber[v] != none)
+    {
+      kept.push_back(v);
+      points.push_back(in.mesh.point(vertex(v)));
+    }
+  const std::vector<std::size_t> rank = morton_ranks(points);
+  std::vector<std::size_t> old_of(kept.size());
+  for(std::size_t i = 0; i < kept.size(); ++i)
+  {
+    renumber[kept[i]] = rank[i];
+    old_of[rank[i]] = kept[i];
+  }
+  for(std::size_t v : old_of)
+  {
+    const Vertex w = out.mesh.add_vertex(in.mesh.point(vertex(v)));
+    out.sizing[w] = in.sizing[vertex(v)];
+    out.direction[w] = in.direction[vertex(v)];
+    if(!in.direction_weight.empty()) out.direction_weight.push_back(in.direction_weight[v]);
+  }
+  std::vector<std::array<std::size_t, 4>> triangles;
+  for(auto f : in.mesh.faces())
+  {
+    if(component[std::size_t(f)] != c) continue;
+    std::array<std::size_t, 4> t{0, 0, 0, std::size_t(f)};
+    const std::array<std::size_t, 3> old = in.triangle(f);
+    for(int k = 0; k < 3; ++k) t[k] = renumber[old[k]];
+    std::rotate(t.begin(), std::min_element(t.begin(), t.begin() + 3), t.begin() + 3);
+    triangles.push_back(t);
+  }
+  std::sort(triangles.begin(), triangles.end());
+  for(const auto& t : triangles) out.add_triangle({t[0], t[1], t[2]}, t[3]);
+  out.has_direction = in.has_direction;
+  out.has_features = in.has_features;
+  for(auto e : in.mesh.edges())
+  {
+    if(!in.feature[e]) continue;
+    const std::size_t a = renumber[std::size_t(in.mesh.source(in.mesh.halfedge(e)))];
+    const std::size_t b = renumber[std::size_t(in.mesh.target(in.mesh.halfedge(e)))];
+    if(a == none || b == none) continue;
+    const auto h = halfedge(vertex(a), vertex(b), out.mesh);
+    if(h.second) out.feature[edge(h.first, out.mesh)] = true;
+  }
+  for(std::size_t v : in.nodes)
+    if(renumber[v] != none) out.nodes.push_back(renumber[v]);
+}
+
+// The scalar parameters, read once from the caller's pack.
+struct Run_options
+{
+  enum Size { default_faces, faces, patches, edge_length } size = default_faces;
+  double size_value = 0;
+  int subdivision = 3;
+  std::size_t candidates = 8;
+  double orientation_weight = 0, alignment_weight = 1;
+  bool detect_features = false;
+  double feature_angle = 0;
+};
+
+template <class NPin>
+Run_options read_run_options(const NPin& np)
+{
+  using parameters::choose_parameter;
+  using parameters::get_parameter;
+  using parameters::is_default_parameter;
+  Run_options o;
   constexpr int given = int(!is_default_parameter<NPin, internal_np::number_of_faces_t>::value) +
                         int(!is_default_parameter<NPin, internal_np::number_of_patches_t>::value) +
                         int(!is_default_parameter<NPin, internal_np::target_edge_length_t>::value);
-  if(given > 1)
-    internal::throw_invalid_input("give at most one of number_of_faces, number_of_patches and target_edge_length");
-  const int d = choose_parameter(get_parameter(np_in, internal_np::subdivision), 3);
-  if(d < 1) internal::throw_invalid_input("the subdivision must be at least 1, not " + std::to_string(d));
-  const std::size_t candidates = choose_parameter(get_parameter(np_in, internal_np::number_of_candidate_eigenfunctions), std::size_t(8));
-  if(candidates < 2) internal::throw_invalid_input("at least 2 candidate eigenfunctions are needed");
-  R.subdivision = d;
+  if(given > 1) throw_invalid_input("give at most one of number_of_faces, number_of_patches and target_edge_length");
+  if constexpr(!is_default_parameter<NPin, internal_np::number_of_patches_t>::value)
+  {
+    o.size = Run_options::patches;
+    o.size_value = double(get_parameter(np, internal_np::number_of_patches));
+  }
+  else if constexpr(!is_default_parameter<NPin, internal_np::target_edge_length_t>::value)
+  {
+    o.size = Run_options::edge_length;
+    o.size_value = double(get_parameter(np, internal_np::target_edge_length));
+  }
+  else if constexpr(!is_default_parameter<NPin, internal_np::number_of_faces_t>::value)
+  {
+    o.size = Run_options::faces;
+    o.size_value = double(get_parameter(np, internal_np::number_of_faces));
+  }
+  if(o.size != Run_options::default_faces && !(o.size_value > 0 && std::isfinite(o.size_value)))
+    throw_invalid_input("the requested size must be positive and finite");
+  o.subdivision = choose_parameter(get_parameter(np, internal_np::subdivision), 3);
+  if(o.subdivision < 1) throw_invalid_input("the subdivision must be at least 1, not " + std::to_string(o.subdivision));
+  o.candidates = choose_parameter(get_parameter(np, internal_np::number_of_candidate_eigenfunctions), std::size_t(8));
+  if(o.candidates < 2) throw_invalid_input("at least 2 candidate eigenfunctions are needed");
 
   // orientation is on by default only with a user direction map: with the automatic field it
   // halves the irregular nodes (knot1 188 → 61, rocker-arm 554 → 513) but the output does not
   // follow the field yet (torus.off: 19° mean deviation of the quad edges, Hausdorff on knot1
   // 2.0 → 6.1 %), so it is asked for explicitly
   constexpr bool user_direction = !is_default_parameter<NPin, internal_np::direction_map_t>::value;
-  const double w1 = choose_parameter(get_parameter(np_in, internal_np::orientation_weight), user_direction ? 0.5 : 0.);
-  const double w2 = choose_parameter(get_parameter(np_in, internal_np::alignment_weight), 1.0);
-  if(!(w1 >= 0) || !(w2 >= 0) || !std::isfinite(w1) || !std::isfinite(w2))
-    internal::throw_invalid_input("the orientation and alignment weights must be finite and non-negative");
-  if(!choose_parameter(get_parameter(np_in, internal_np::use_quasi_dual_complex), true))
-    internal::throw_invalid_input("only the quasi-dual complex is implemented (use_quasi_dual_complex(false) is not)");
+  o.orientation_weight = choose_parameter(get_parameter(np, internal_np::orientation_weight), user_direction ? 0.5 : 0.);
+  o.alignment_weight = choose_parameter(get_parameter(np, internal_np::alignment_weight), 1.0);
+  if(!(o.orientation_weight >= 0) || !(o.alignment_weight >= 0) || !std::isfinite(o.orientation_weight) ||
+     !std::isfinite(o.alignment_weight))
+    throw_invalid_input("the orientation and alignment weights must be finite and non-negative");
+  if(!choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true))
+    throw_invalid_input("only the quasi-dual complex is implemented (use_quasi_dual_complex(false) is not)");
+  if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
+  {
+    o.detect_features = true;
+    o.feature_angle = double(get_parameter(np, internal_np::feature_angle));
+    if(!std::isfinite(o.feature_angle) || o.feature_angle < 0 || o.feature_angle > 180)
+      throw_invalid_input("the feature angle must be in [0, 180] degrees, not " + std::to_string(o.feature_angle));
+  }
+  if constexpr(!is_default_parameter<NPin, internal_np::edge_length_map_t>::value)
+    throw_invalid_input("edge_length_map is not read by spectral_quadrangulate (the output lies on the points)");
+  return o;
+}
 
-  // progress and cancellation: asked before and after every stage (never once qm is written)
-  Default_visitor default_visitor;
-  auto&& given_visitor = choose_parameter(parameters::get_parameter_reference(np_in, internal_np::visitor), default_visitor);
-  typedef std::remove_reference_t<decltype(given_visitor)> Given_visitor;
-  // one given by value is stored const in the pack: its copy is used (std::ref keeps the caller's)
-  std::conditional_t<std::is_const_v<Given_visitor>, std::remove_cv_t<Given_visitor>, Given_visitor&> visitor = given_visitor;
+// The visitor behind one non-template interface (the stages are compiled once for any visitor).
+struct Visitor_hooks
+{
+  std::function<void(Quadrangulation_stage)> started;
+  std::function<void(Quadrangulation_stage, double)> finished;
+  std::function<bool()> should_stop;
+};
+
+// One connected component, its quads into `soup`; `share` of the requested number of faces or
+// patches goes to it.
+template <class SolverParameters>
+Quadrangulation_report quadrangulate_component(const Canonical_input& in, const Run_options& o, const SolverParameters& snp,
+                                               Visitor_hooks& visitor, double share, Quad_soup& out)
+{
+  typedef std::chrono::steady_clock Clock;
+  const Canonical_mesh& tm = in.mesh;
+  const auto start = Clock::now();
+  Quadrangulation_report R;
+  R.input_vertices = num_vertices(tm);
+  R.input_faces = num_faces(tm);
+  R.input_euler = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) + static_cast<long>(num_faces(tm));
+  const int d = o.subdivision;
+  const double w1 = o.orientation_weight, w2 = o.alignment_weight;
+  R.subdivision = d;
+
+  // progress and cancellation: asked before and after every stage (never once the output is written)
   auto check_stop = [&](Quadrangulation_stage s, bool after) {
     if(visitor.should_stop())
       throw Quadrangulation_cancelled(std::string("cancelled by the visitor ") + (after ? "after " : "before ") + stage_name(s));
   };
-  auto begin_stage = [&](Quadrangulation_stage s) { check_stop(s, false); visitor.stage_started(s); };
-  auto end_stage = [&](Quadrangulation_stage s, double seconds) { visitor.stage_finished(s, seconds); check_stop(s, true); };
+  auto begin_stage = [&](Quadrangulation_stage s) { check_stop(s, false); visitor.started(s); };
+  auto end_stage = [&](Quadrangulation_stage s, double seconds) { visitor.finished(s, seconds); check_stop(s, true); };
 
-  // the operators check the mesh (and leave it untouched when they refuse it)
   begin_stage(Quadrangulation_stage::operators);
   auto t = Clock::now();
-  Discrete_operators ops = Spectral_quadrangulation::compute_discrete_operators(tm, np_in);
-  if(num_vertices(tm) < 2 * candidates + 2)
-    internal::throw_invalid_input("the mesh has " + std::to_string(num_vertices(tm)) + " vertices: too few for a band of " +
-                                  std::to_string(candidates) + " eigenfunctions (at least " + std::to_string(2 * candidates + 2) +
-                                  " are needed)");
+  const auto sizing = parameters::combine(snp, parameters::sizing_map(in.sizing));
+  Discrete_operators ops = in.has_direction
+                             ? Spectral_quadrangulation::compute_discrete_operators(tm, parameters::combine(sizing, parameters::direction_map(in.direction)))
+                             : Spectral_quadrangulation::compute_discrete_operators(tm, sizing);
+  if(num_vertices(tm) < 2 * o.candidates + 2)
+    throw_invalid_input("the mesh has " + std::to_string(num_vertices(tm)) + " vertices: too few for a band of " +
+                        std::to_string(o.candidates) + " eigenfunctions (at least " + std::to_string(2 * o.candidates + 2) +
+                        " are needed)");
   double patches;
-  if constexpr(!is_default_parameter<NPin, internal_np::number_of_patches_t>::value)
-    patches = share * double(get_parameter(np_in, internal_np::number_of_patches));
-  else if constexpr(!is_default_parameter<NPin, internal_np::target_edge_length_t>::value)
-    patches = patches_for_edge_length(ops.total_area, double(get_parameter(np_in, internal_np::target_edge_length)), d);
-  else
-    patches = patches_for_faces(is_default_parameter<NPin, internal_np::number_of_faces_t>::value
-                                  ? double(num_vertices(tm))
-                                  : share * double(choose_parameter(get_parameter(np_in, internal_np::number_of_faces), 1.)), d);
-  if(!(patches > 0) || !std::isfinite(patches)) internal::throw_invalid_input("the requested size must be positive and finite");
+  if(o.size == Run_options::patches) patches = share * o.size_value;
+  else if(o.size == Run_options::edge_length) patches = patches_for_edge_length(ops.total_area, o.size_value, d);
+  else patches = patches_for_faces(o.size == Run_options::faces ? share * o.size_value : double(num_vertices(tm)), d);
+  if(!(patches > 0) || !std::isfinite(patches)) throw_invalid_input("the requested size must be positive and finite");
   // fewer than a cube's six patches has no quad layout of a closed surface; more than one per
   // eight vertices cannot be resolved by the mesh (a tenth capped the default d = 3 at 0.9 V faces)
   patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.125 * double(num_vertices(tm))));
   R.target_patches = patches;
 
-  // feature lines: the user's edge map, else CGAL's detection when `feature_angle` is given
-  const auto eim = internal::edge_index_map_of(tm, np_in);
-  internal::Edge_flags<std::decay_t<decltype(eim)>> flags{std::make_shared<std::vector<char>>(num_edges(tm), 0), eim};
+  // feature lines: the user's edges, else CGAL's detection when `feature_angle` is given
+  const auto eim = edge_index_map_of(tm, snp);
+  Edge_flags<std::decay_t<decltype(eim)>> flags{std::make_shared<std::vector<char>>(num_edges(tm), 0), eim};
   Feature_lines lines;
-  if constexpr(!is_default_parameter<NPin, internal_np::edge_is_constrained_t>::value)
+  if(in.has_features)
   {
-    const auto user = get_parameter(np_in, internal_np::edge_is_constrained);
-    for(auto e : edges(tm)) put(flags, e, bool(get(user, e)));
-    lines = chain_feature_lines(tm, flags, np_in);
+    for(auto e : edges(tm)) put(flags, e, bool(in.feature[e]));
+    lines = chain_feature_lines(tm, flags, snp);
   }
-  else if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
-    lines = detect_feature_lines(tm, double(get_parameter(np_in, internal_np::feature_angle)), flags, np_in);
+  else if(o.detect_features)
+    lines = detect_feature_lines(tm, o.feature_angle, flags, snp);
   R.feature_edges = lines.number_of_edges;
   R.feature_corners = lines.corners.size();
-  std::vector<std::size_t> nodes;
-  if constexpr(!is_default_parameter<NPin, internal_np::node_vertices_t>::value)
-  {
-    const auto vim = CGAL::get_initialized_vertex_index_map(tm, np_in);
-    for(auto v : get_parameter(np_in, internal_np::node_vertices)) nodes.push_back(get(vim, v));
-  }
-  R.seconds_operators = internal::seconds_between(t, Clock::now());
+  R.seconds_operators = seconds_between(t, Clock::now());
   end_stage(Quadrangulation_stage::operators, R.seconds_operators);
 
   // orientation: the user's direction map (already in the frames), else the automatic cross field
   Eigen::VectorXd orientation_weights;
-  if(!user_direction && w1 > 0)
+  if(!in.has_direction && w1 > 0)
   {
     begin_stage(Quadrangulation_stage::direction_field);
     t = Clock::now();
-    const Direction_field F = compute_direction_field(tm, parameters::combine(np_in, parameters::edge_is_constrained_map(flags)));
+    const Direction_field F = compute_direction_field(tm, parameters::combine(snp, parameters::edge_is_constrained_map(flags)));
     orient_frames(ops, F.angle);
     orientation_weights = F.anisotropy;
     R.direction_singularities = F.number_of_singularities;
-    R.seconds_direction_field = internal::seconds_between(t, Clock::now());
+    R.seconds_direction_field = seconds_between(t, Clock::now());
     end_stage(Quadrangulation_stage::direction_field, R.seconds_direction_field);
   }
-  if constexpr(!is_default_parameter<NPin, internal_np::direction_weight_map_t>::value)
-  {
-    const auto wmap = get_parameter(np_in, internal_np::direction_weight_map);
-    const auto vim = CGAL::get_initialized_vertex_index_map(tm, np_in);
-    orientation_weights.resize(static_cast<Eigen::Index>(num_vertices(tm)));
-    for(auto v : vertices(tm))
-    {
-      const double w = double(get(wmap, v));
-      if(!(w >= 0) || !std::isfinite(w))
-        internal::throw_invalid_input("direction_weight_map gives " + std::to_string(w) + " at vertex " + std::to_string(get(vim, v)));
-      orientation_weights[static_cast<Eigen::Index>(get(vim, v))] = w;
-    }
-  }
+  if(!in.direction_weight.empty())
+    orientation_weights = Eigen::Map<const Eigen::VectorXd>(in.direction_weight.data(), Eigen::Index(in.direction_weight.size()));
 
   begin_stage(Quadrangulation_stage::eigenfunction_selection);
-  Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, candidates, d, np_in);
+  Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, o.candidates, d, snp);
   R.candidates = selection.candidates.size();
   for(const Candidate_score& c : selection.candidates) R.valid_candidates += c.valid;
   R.seconds_eigenfunctions = selection.seconds_eigenfunctions;
@@ -246,26 +509,25 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   // and within ±15 % of the size (else the selection's, reported)
   std::optional<Quasi_dual_atlas> constrained_atlas;
   const bool align = w2 > 0 && lines.number_of_edges > 0;
-  if(w1 > 0 || align || !nodes.empty())
+  if(w1 > 0 || align || !in.nodes.empty())
   {
     begin_stage(Quadrangulation_stage::constrained_eigenproblem);
     t = Clock::now();
-    Constrained_eigenproblem_options o;
-    o.orientation_weight = w1;
-    o.alignment_weight = align ? w2 : 0.;
-    o.frame_rotation = 0.25 * CGAL_PI;
-    o.orientation_weights = orientation_weights;
-    if(align) o.alignment = feature_alignment(tm, lines, np_in);
-    o.node_vertices = nodes;
-    const Constrained_eigenfunction C = solve_constrained_eigenproblem(ops, selection.eigenvalue, selection.f, o, np_in);
+    Constrained_eigenproblem_options co;
+    co.orientation_weight = w1;
+    co.alignment_weight = align ? w2 : 0.;
+    co.frame_rotation = 0.25 * CGAL_PI;
+    co.orientation_weights = orientation_weights;
+    if(align) co.alignment = feature_alignment(tm, lines, snp);
+    co.node_vertices = in.nodes;
+    const Constrained_eigenfunction C = solve_constrained_eigenproblem(ops, selection.eigenvalue, selection.f, co, snp);
     R.constrained = true;
     R.iterations = C.iterations;
     R.converged = C.converged;
-    const Eigen::VectorXd g = internal::amplitude_normalized(ops, Eigen::MatrixXd(C.f), selection.eigenvalue, np_in).col(0);
-    const Morse_smale_complex<TriangleMesh> msc =
-      internal::simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), np_in);
+    const Eigen::VectorXd g = amplitude_normalized(ops, Eigen::MatrixXd(C.f), selection.eigenvalue, snp).col(0);
+    const Morse_smale_complex<Canonical_mesh> msc = simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), snp);
     Quasi_dual_atlas candidate(msc, d);
-    if(candidate.is_valid() && std::abs(double(internal::layout_patches(msc)) - patches) <= 0.15 * patches)
+    if(candidate.is_valid() && std::abs(double(layout_patches(msc)) - patches) <= 0.15 * patches)
     {
       constrained_atlas = std::move(candidate);
       R.constrained_layout = true;
@@ -273,7 +535,7 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
       R.alignment_energy = C.alignment_energy;
       R.residual_energy = C.residual_energy;
     }
-    R.seconds_constrained = internal::seconds_between(t, Clock::now());
+    R.seconds_constrained = seconds_between(t, Clock::now());
     end_stage(Quadrangulation_stage::constrained_eigenproblem, R.seconds_constrained);
   }
 
@@ -284,33 +546,130 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
   R.nodes = atlas.number_of_nodes();
   for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
     R.irregular_nodes += atlas.node_valence(n) != (atlas.node(n).on_border ? 2 : 4);
-  R.seconds_selection += internal::seconds_between(t, Clock::now());
+  R.seconds_selection += seconds_between(t, Clock::now());
 
   // parameterization, grid, relaxation
   begin_stage(Quadrangulation_stage::parameterization);
-  const Layout_geometry G = make_layout_geometry(tm, np_in);
-  const Seamless_parameterization S = compute_seamless_parameterization(atlas, G, true, np_in);
+  const Layout_geometry G = make_layout_geometry(tm, snp);
+  const Seamless_parameterization S = compute_seamless_parameterization(atlas, G, true, snp);
   R.parameterization_folds = S.flipped_faces;
   R.seconds_parameterization = S.seconds;
   end_stage(Quadrangulation_stage::parameterization, R.seconds_parameterization);
   begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
-  Quad_soup soup = extract_quad_soup(atlas, S, G);
-  relax_quad_soup(soup, atlas.complex(), G, 3);
-  R.unlocated_samples = soup.unlocated_samples;
-  quad_soup_to_mesh(soup, qm, np_out);
-  R.seconds_extraction = internal::seconds_between(t, Clock::now());
-  visitor.stage_finished(Quadrangulation_stage::extraction, R.seconds_extraction);
-  R.output_vertices = num_vertices(qm);
-  R.output_faces = num_faces(qm);
-  R.seconds_total = internal::seconds_between(start, Clock::now());
+  out = extract_quad_soup(atlas, S, G);
+  relax_quad_soup(out, atlas.complex(), G, 3);
+  R.unlocated_samples = out.unlocated_samples;
+  R.output_vertices = out.points.size();
+  R.output_faces = out.quads.size();
+  R.seconds_extraction = seconds_between(t, Clock::now());
+  visitor.finished(Quadrangulation_stage::extraction, R.seconds_extraction);
+  R.seconds_total = seconds_between(start, Clock::now());
+  return R;
+}
+
+// Adds the counts and seconds of a component's report `P` to `R`.
+inline void add_component_report(Quadrangulation_report& R, const Quadrangulation_report& P, bool largest)
+{
+  if(largest)   // the chosen eigenfunction, layout and subdivision of the largest part
+  {
+    R.subdivision = P.subdivision;
+    R.eigenvalue = P.eigenvalue;
+    R.e_square = P.e_square;
+    R.candidate = P.candidate;
+    R.constrained = P.constrained;
+    R.constrained_layout = P.constrained_layout;
+    R.iterations = P.iterations;
+    R.converged = P.converged;
+  }
+  R.target_patches += P.target_patches;
+  R.candidates += P.candidates;
+  R.valid_candidates += P.valid_candidates;
+  R.patches += P.patches;
+  R.nodes += P.nodes;
+  R.irregular_nodes += P.irregular_nodes;
+  R.parameterization_folds += P.parameterization_folds;
+  R.unlocated_samples += P.unlocated_samples;
+  R.feature_edges += P.feature_edges;
+  R.feature_corners += P.feature_corners;
+  R.direction_singularities += P.direction_singularities;
+  R.orientation_energy += P.orientation_energy;
+  R.alignment_energy += P.alignment_energy;
+  R.residual_energy += P.residual_energy;
+  R.seconds_operators += P.seconds_operators;
+  R.seconds_direction_field += P.seconds_direction_field;
+  R.seconds_eigenfunctions += P.seconds_eigenfunctions;
+  R.seconds_selection += P.seconds_selection;
+  R.seconds_constrained += P.seconds_constrained;
+  R.seconds_parameterization += P.seconds_parameterization;
+  R.seconds_extraction += P.seconds_extraction;
+}
+
+// Every component of `in`, one by one (the requested size shared by area), into one soup.
+template <class SolverParameters>
+Quadrangulation_report quadrangulate_components(const Canonical_input& in, const Run_options& o, const SolverParameters& snp,
+                                                Visitor_hooks& visitor, Quad_soup& soup)
+{
+  typedef std::chrono::steady_clock Clock;
+  const auto start = Clock::now();
+  std::vector<std::size_t> component(in.mesh.number_of_faces(), 0);
+  const std::size_t count =
+    in.mesh.is_empty() ? 1
+                       : Polygon_mesh_processing::connected_components(
+                           in.mesh, CGAL::make_property_map(component),
+                           CGAL::parameters::face_index_map(get(boost::face_index, in.mesh)));
+  if(count == 1) return quadrangulate_component(in, o, snp, visitor, 1., soup);
+
+  std::vector<double> area(count, 0.);
+  std::vector<std::size_t> faces_in(count, 0);
+  for(auto f : in.mesh.faces())
+  {
+    area[component[std::size_t(f)]] += CGAL::to_double(Polygon_mesh_processing::face_area(f, in.mesh));
+    ++faces_in[component[std::size_t(f)]];
+  }
+  double total = 0;
+  for(double a : area) total += a;
+  Quadrangulation_report R;
+  R.input_vertices = num_vertices(in.mesh);
+  R.input_faces = num_faces(in.mesh);
+  R.input_euler = static_cast<long>(num_vertices(in.mesh)) - static_cast<long>(num_edges(in.mesh)) +
+                  static_cast<long>(num_faces(in.mesh));
+  double largest = -1;
+  for(std::size_t c = 0; c < count; ++c)
+  {
+    Canonical_input part;
+    restrict_canonical_input(in, component, c, part);
+    Quad_soup quads;
+    Quadrangulation_report P;
+    const std::string which = "component " + std::to_string(c) + " (" + std::to_string(faces_in[c]) + " faces): ";
+    try
+    {
+      P = quadrangulate_component(part, o, snp, visitor, area[c] / total, quads);
+    }
+    catch(const Invalid_input& e) { throw Invalid_input(which + e.what()); }
+    catch(const Quadrangulation_failure& e) { throw Quadrangulation_failure(which + e.what()); }
+    const std::size_t offset = soup.points.size();
+    soup.points.insert(soup.points.end(), quads.points.begin(), quads.points.end());
+    for(std::array<std::size_t, 4> q : quads.quads)
+    {
+      for(std::size_t& v : q) v += offset;
+      soup.quads.push_back(q);
+    }
+    add_component_report(R, P, area[c] > largest);
+    largest = (std::max)(largest, area[c]);
+  }
+  R.components = count;
+  R.seconds_total = seconds_between(start, Clock::now());
   return R;
 }
 
 } // namespace internal
 
 /// Quadrangulates the triangle mesh `tm` (closed or with border) into `qm` (a model of
-/// `MutableFaceGraph`, cleared first; written only when the whole result is valid).
+/// `MutableFaceGraph`, cleared first; written only when the whole result is valid). Each
+/// connected component is quadrangulated on its own, the requested size shared by area.
+/// The result depends only on the triangles and the maps, in the numbering of the index maps:
+/// the same mesh as a `Surface_mesh`, a `Polyhedron_3` or an OpenMesh gives the same output.
 ///
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{number_of_faces} output quads wanted; default: the number of input
@@ -331,23 +690,22 @@ Quadrangulation_report quadrangulate_component(const TriangleMesh& tm, QuadMesh&
 ///   \cgalParamNBegin{alignment_weight} w2 ≥ 0; default 1.0.\cgalParamNEnd
 ///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges the layout is aligned
 ///     to; default: none, or the sharp edges when `feature_angle` is given.\cgalParamNEnd
-///   \cgalParamNBegin{feature_angle} dihedral angle (degrees) above which an edge is a feature
-///     (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
+///   \cgalParamNBegin{feature_angle} dihedral angle (degrees, in [0, 180]) above which an edge is
+///     a feature (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
 ///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
 ///     field (eq. 16); default: none.\cgalParamNEnd
 ///   \cgalParamNBegin{use_quasi_dual_complex} must be true (the default): the primal complex is
 ///     not implemented.\cgalParamNEnd
-///   \cgalParamNBegin{vertex_point_map, index maps} as in CGAL.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_point_map, vertex_index_map, face_index_map} as in CGAL; the points
+///     are read as doubles.\cgalParamNEnd
 ///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
 ///   \cgalParamNBegin{visitor} told when each stage starts and ends, asked whether to stop
 ///     (see Default_visitor.h; pass `std::ref(v)` to keep its state). Default: none.\cgalParamNEnd
 /// \cgalNamedParamsEnd
 /// `np_out` may give the output's `vertex_point_map`.
-/// \throws Invalid_input for a mesh the operators refuse (empty, not triangle, non-manifold,
-///   degenerate, non-finite), several components together with per-element
-///   maps or index maps in `np_in` (each component is otherwise quadrangulated on its own, the
-///   requested size shared by area), conflicting or
-///   non-positive sizes, a subdivision below 1, fewer than 2 candidates.
+/// \throws Invalid_input for a mesh the checks refuse (empty, not triangle, non-manifold,
+///   degenerate, non-finite; the element is named in the index maps' numbering), conflicting or
+///   non-positive sizes, a subdivision below 1, fewer than 2 candidates, an `edge_length_map`.
 /// \throws Quadrangulation_cancelled when the visitor asked to stop; `qm` is then untouched.
 /// \throws Quadrangulation_failure when no candidate gives a valid layout, or the quads do not
 ///   form a polygon mesh. `qm` is then untouched.
@@ -358,108 +716,36 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
                                               const NPin& np_in = parameters::default_values(),
                                               const NPout& np_out = parameters::default_values())
 {
-  using parameters::is_default_parameter;
-  const auto fim = CGAL::get_initialized_face_index_map(tm, np_in);
-  std::vector<std::size_t> component(num_faces(tm));
-  const std::size_t count =
-    num_faces(tm) == 0 ? 1
-                       : Polygon_mesh_processing::connected_components(
-                           tm, boost::make_iterator_property_map(component.begin(), fim), CGAL::parameters::face_index_map(fim));
-  if(count == 1) return internal::quadrangulate_component(tm, qm, np_in, np_out, 1.);
+  using parameters::choose_parameter;
+  using parameters::get_parameter;
+  const auto start = std::chrono::steady_clock::now();
+  const internal::Run_options o = internal::read_run_options(np_in);
+  internal::Canonical_input in;
+  internal::make_canonical_input(tm, np_in, in);
 
-  // several components: each copied out and quadrangulated alone (same types: no new
-  // instantiation), the quads gathered, `qm` written at the end only
-  constexpr bool per_element_maps =
-    !is_default_parameter<NPin, internal_np::vertex_point_t>::value || !is_default_parameter<NPin, internal_np::vertex_index_t>::value ||
-    !is_default_parameter<NPin, internal_np::face_index_t>::value || !is_default_parameter<NPin, internal_np::sizing_map_t>::value ||
-    !is_default_parameter<NPin, internal_np::direction_map_t>::value ||
-    !is_default_parameter<NPin, internal_np::direction_weight_map_t>::value ||
-    !is_default_parameter<NPin, internal_np::edge_is_constrained_t>::value ||
-    !is_default_parameter<NPin, internal_np::node_vertices_t>::value ||
-    !is_default_parameter<NPin, internal_np::edge_length_map_t>::value;
-  if(per_element_maps)
-    internal::throw_invalid_input("the mesh has " + std::to_string(count) +
-                                  " components: per-element maps (points, indices, sizes, directions, features, nodes) are "
-                                  "only handled on a connected mesh yet");
-  // the operators check the whole mesh first, so that a bad element is named in the input's numbering
-  compute_discrete_operators(tm, np_in);
-  std::vector<std::vector<typename boost::graph_traits<TriangleMesh>::face_descriptor>> faces_of(count);
-  std::vector<double> area(count, 0.);
-  for(auto f : faces(tm))
-  {
-    const std::size_t c = component[get(fim, f)];
-    faces_of[c].push_back(f);
-    area[c] += CGAL::to_double(Polygon_mesh_processing::face_area(f, tm));
-  }
-  double total = 0;
-  for(double a : area) total += a;
-  QuadMesh gathered;
-  Quadrangulation_report R;
-  R.input_vertices = num_vertices(tm);
-  R.input_faces = num_faces(tm);
-  R.input_euler = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) + static_cast<long>(num_faces(tm));
-  double largest = -1;
-  for(std::size_t c = 0; c < count; ++c)
-  {
-    TriangleMesh part;
-    const CGAL::Face_filtered_graph<TriangleMesh> filtered(tm, faces_of[c]);
-    CGAL::copy_face_graph(filtered, part);
-    QuadMesh quads;
-    Quadrangulation_report P;
-    try
-    {
-      P = internal::quadrangulate_component(part, quads, np_in, parameters::default_values(), area[c] / total);
-    }
-    catch(const Invalid_input& e)
-    {
-      throw Invalid_input("component " + std::to_string(c) + " (" + std::to_string(faces_of[c].size()) + " faces): " + e.what());
-    }
-    catch(const Quadrangulation_failure& e)
-    {
-      throw Quadrangulation_failure("component " + std::to_string(c) + " (" + std::to_string(faces_of[c].size()) +
-                                    " faces): " + e.what());
-    }
-    CGAL::copy_face_graph(quads, gathered);
-    if(area[c] > largest)   // the chosen eigenfunction, layout and subdivision of the largest part
-    {
-      largest = area[c];
-      R.subdivision = P.subdivision;
-      R.eigenvalue = P.eigenvalue;
-      R.e_square = P.e_square;
-      R.candidate = P.candidate;
-      R.constrained = P.constrained;
-      R.constrained_layout = P.constrained_layout;
-      R.iterations = P.iterations;
-      R.converged = P.converged;
-    }
-    R.target_patches += P.target_patches;
-    R.candidates += P.candidates;
-    R.valid_candidates += P.valid_candidates;
-    R.patches += P.patches;
-    R.nodes += P.nodes;
-    R.irregular_nodes += P.irregular_nodes;
-    R.parameterization_folds += P.parameterization_folds;
-    R.unlocated_samples += P.unlocated_samples;
-    R.feature_edges += P.feature_edges;
-    R.feature_corners += P.feature_corners;
-    R.direction_singularities += P.direction_singularities;
-    R.orientation_energy += P.orientation_energy;
-    R.alignment_energy += P.alignment_energy;
-    R.residual_energy += P.residual_energy;
-    R.seconds_operators += P.seconds_operators;
-    R.seconds_direction_field += P.seconds_direction_field;
-    R.seconds_eigenfunctions += P.seconds_eigenfunctions;
-    R.seconds_selection += P.seconds_selection;
-    R.seconds_constrained += P.seconds_constrained;
-    R.seconds_parameterization += P.seconds_parameterization;
-    R.seconds_extraction += P.seconds_extraction;
-    R.seconds_total += P.seconds_total;
-  }
-  R.components = count;
-  CGAL::clear(qm);
-  CGAL::copy_face_graph(gathered, qm, parameters::default_values(), np_out);
+  // only the solvers go on from the caller's pack
+  typedef typename internal::Get_sparse_linear_solver<NPin>::type Linear_solver;
+  typedef typename internal_np::Lookup_named_param_def<internal_np::eigen_solver_traits_t, NPin, Default_eigen_solver_traits>::type
+    Eigen_solver;
+  const auto snp = parameters::sparse_linear_solver(choose_parameter<Linear_solver>(get_parameter(np_in, internal_np::sparse_linear_solver)))
+                     .eigen_solver_traits(choose_parameter<Eigen_solver>(get_parameter(np_in, internal_np::eigen_solver_traits)));
+
+  Default_visitor default_visitor;
+  auto&& given_visitor = choose_parameter(parameters::get_parameter_reference(np_in, internal_np::visitor), default_visitor);
+  typedef std::remove_reference_t<decltype(given_visitor)> Given_visitor;
+  // one given by value is stored const in the pack: its copy is used (std::ref keeps the caller's)
+  std::conditional_t<std::is_const_v<Given_visitor>, std::remove_cv_t<Given_visitor>, Given_visitor&> visitor = given_visitor;
+  internal::Visitor_hooks hooks;
+  hooks.started = [&](Quadrangulation_stage s) { visitor.stage_started(s); };
+  hooks.finished = [&](Quadrangulation_stage s, double seconds) { visitor.stage_finished(s, seconds); };
+  hooks.should_stop = [&]() { return bool(visitor.should_stop()); };
+
+  Quad_soup soup;
+  Quadrangulation_report R = internal::quadrangulate_components(in, o, snp, hooks, soup);
+  quad_soup_to_mesh(soup, qm, np_out);
   R.output_vertices = num_vertices(qm);
   R.output_faces = num_faces(qm);
+  R.seconds_total = internal::seconds_between(start, std::chrono::steady_clock::now());
   return R;
 }
 

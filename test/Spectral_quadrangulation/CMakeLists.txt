@@ -23,3 +23,9 @@ sq_add_test(test_morse_smale_complex SHARED_DATA LABELS "unit;morse_smale")
 sq_add_test(test_quad_mesh_quality LABELS "unit;quality")
 sq_add_test(test_controls SHARED_DATA LABELS "unit;controls")
 sq_add_test(test_quadrangulation SHARED_DATA LABELS "unit;quadrangulation")
+
+# the same-output test compares Surface_mesh, Polyhedron_3 and, when found, OpenMesh
+if(TARGET OpenMesh::OpenMesh)
+  target_link_libraries(test_quadrangulation PRIVATE OpenMesh::OpenMesh)
+  target_compile_definitions(test_quadrangulation PRIVATE SQ_TEST_HAVE_OPENMESH)
+endif()

@@ -13,6 +13,11 @@
 #include <CGAL/Polyhedron_3.h>
 #include <CGAL/Polyhedron_items_with_id_3.h>
 #include <CGAL/boost/graph/copy_face_graph.h>
+#include <boost/property_map/function_property_map.hpp>
+#ifdef SQ_TEST_HAVE_OPENMESH
+#include <CGAL/boost/graph/graph_traits_PolyMesh_ArrayKernelT.h>
+#include <OpenMesh/Core/Mesh/PolyMesh_ArrayKernelT.hh>
+#endif
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/Quad_layout.h>
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
@@ -39,6 +44,15 @@ using namespace sq_test;
 typedef SQ::Morse_smale_complex<Mesh> MSC;
 
 namespace {
+
+#ifdef SQ_TEST_HAVE_OPENMESH
+struct Open_mesh_traits : OpenMesh::DefaultTraits
+{
+  typedef OpenMesh::Vec3d Point;
+  typedef OpenMesh::Vec3d Normal;
+};
+typedef OpenMesh::PolyMesh_ArrayKernelT<Open_mesh_traits> Open_mesh;
+#endif
 
 SQ::internal::Triangle_complex complex_of(const Mesh& m)
 {
@@ -891,9 +905,36 @@ BOOST_AUTO_TEST_CASE(patches_on_a_torus_and_in_place)
   BOOST_TEST(m.number_of_vertices() == q.number_of_vertices());
 }
 
-BOOST_AUTO_TEST_CASE(polyhedron_works)
+// A polygon mesh as plain numbers: the points in vertex-index order, then each face's vertex
+// indices from its smallest (the face's first half-edge is the data structure's choice).
+template <class PolygonMesh>
+std::pair<std::vector<std::array<double, 3>>, std::vector<std::vector<std::size_t>>> as_numbers(const PolygonMesh& m)
 {
-  // with id items
+  std::pair<std::vector<std::array<double, 3>>, std::vector<std::vector<std::size_t>>> out;
+  const auto vpm = get(CGAL::vertex_point, m);
+  const auto vim = CGAL::get_initialized_vertex_index_map(m);
+  out.first.resize(num_vertices(m));
+  for(auto v : vertices(m))
+  {
+    const auto& p = get(vpm, v);
+    out.first[get(vim, v)] = {double(p[0]), double(p[1]), double(p[2])};
+  }
+  for(auto f : faces(m))
+  {
+    std::vector<std::size_t> q;
+    for(auto v : CGAL::vertices_around_face(halfedge(f, m), m)) q.push_back(get(vim, v));
+    std::rotate(q.begin(), std::min_element(q.begin(), q.end()), q.end());
+    out.second.push_back(q);
+  }
+  return out;
+}
+
+BOOST_AUTO_TEST_CASE(same_output_on_every_data_structure)
+{
+  // the same triangles as a Surface_mesh, a Polyhedron_3 with and without ids (copies that number
+  // the vertices otherwise) and an OpenMesh (when found) give the same quads: same faces, same
+  // points (bit for bit; OpenMesh to float precision, as CGAL's point map for it stores floats),
+  // with and without a sizing map
   typedef CGAL::Polyhedron_3<K, CGAL::Polyhedron_items_with_id_3> Polyhedron;
   Mesh m = unit_sphere(3);   // made less symmetric, so that the eigenfunctions are unique
   for(auto v : m.vertices())
@@ -901,40 +942,132 @@ BOOST_AUTO_TEST_CASE(polyhedron_works)
     const Point& x = m.point(v);
     m.point(v) = Point(1.3 * x.x(), x.y() + 0.1 * x.z() * x.z(), 0.8 * x.z());
   }
-  Polyhedron p;
-  CGAL::copy_face_graph(m, p);
-  CGAL::set_halfedgeds_items_id(p);
-  Mesh from_mesh, from_polyhedron;
-  CGAL::spectral_quadrangulate(m, from_mesh, SQP::number_of_patches(40));
-  CGAL::spectral_quadrangulate(p, from_polyhedron, SQP::number_of_patches(40));
-  BOOST_TEST(from_mesh.number_of_faces() == from_polyhedron.number_of_faces());
-  BOOST_TEST(from_mesh.number_of_vertices() == from_polyhedron.number_of_vertices());
-  // Both are closed quad meshes of the sphere's χ. (The same points are not obtained yet: the
-  // cause is not pinned down — the Polyhedron's own edge numbering is the suspect; issue 6.)
-  // and with the default items (no ids: the package numbers the edges itself)
-  CGAL::Polyhedron_3<K> plain;
-  CGAL::copy_face_graph(m, plain);
-  Mesh from_plain;
-  CGAL::spectral_quadrangulate(plain, from_plain, SQP::number_of_patches(40));
-  // the same points, whatever their order: each point of one has one of the other at ≤ 1e-9
-  auto gap = [](const Mesh& a, const Mesh& b) {
-    double worst = 0;
-    for(const Point& p : a.points())
-    {
-      double nearest = std::numeric_limits<double>::infinity();
-      for(const Point& q : b.points()) nearest = (std::min)(nearest, CGAL::squared_distance(p, q));
-      worst = (std::max)(worst, std::sqrt(nearest));
-    }
-    return worst;
-  };
-  BOOST_TEST_MESSAGE("Surface_mesh / Polyhedron point gaps: " << gap(from_mesh, from_polyhedron) << ", " << gap(from_mesh, from_plain));
-  for(const Mesh* q : {&from_mesh, &from_polyhedron, &from_plain})
+  auto size_of = [](const Point& p) { return p.z() > 0 ? 0.6 : 1.0; };
+  for(int sized = 0; sized < 2; ++sized)
   {
-    const auto Qm = SQ::compute_quad_mesh_quality(*q);
+    Mesh from_mesh;
+    auto ms = m.add_property_map<Vertex, double>("v:size", 1.).first;
+    for(auto v : m.vertices()) ms[v] = size_of(m.point(v));
+    if(sized) CGAL::spectral_quadrangulate(m, from_mesh, SQP::number_of_patches(40).sizing_map(ms));
+    else CGAL::spectral_quadrangulate(m, from_mesh, SQP::number_of_patches(40));
+    const auto expected = as_numbers(from_mesh);
+    const auto Qm = SQ::compute_quad_mesh_quality(from_mesh);
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.closed);
     BOOST_TEST(Qm.euler_characteristic == 2);
+
+    Polyhedron with_ids;
+    CGAL::copy_face_graph(m, with_ids);
+    CGAL::set_halfedgeds_items_id(with_ids);
+    CGAL::Polyhedron_3<K> plain;
+    CGAL::copy_face_graph(m, plain);
+    Polyhedron q1;
+    CGAL::Polyhedron_3<K> q2;
+    if(sized)
+    {
+      auto size_map = [&](const auto& p) {
+        return boost::make_function_property_map<typename boost::graph_traits<std::decay_t<decltype(p)>>::vertex_descriptor>(
+          [size_of](auto v) { return size_of(v->point()); });
+      };
+      CGAL::spectral_quadrangulate(with_ids, q1, SQP::number_of_patches(40).sizing_map(size_map(with_ids)));
+      CGAL::spectral_quadrangulate(plain, q2, SQP::number_of_patches(40).sizing_map(size_map(plain)));
+    }
+    else
+    {
+      CGAL::spectral_quadrangulate(with_ids, q1, SQP::number_of_patches(40));
+      CGAL::spectral_quadrangulate(plain, q2, SQP::number_of_patches(40));
+    }
+    BOOST_TEST((as_numbers(q1) == expected));
+    BOOST_TEST((as_numbers(q2) == expected));
+#ifdef SQ_TEST_HAVE_OPENMESH
+    Open_mesh om;
+    {
+      std::vector<Open_mesh::VertexHandle> handle;
+      for(auto v : m.vertices()) handle.push_back(om.add_vertex(Open_mesh::Point(m.point(v).x(), m.point(v).y(), m.point(v).z())));
+      for(auto f : m.faces())
+      {
+        std::vector<Open_mesh::VertexHandle> corners;
+        for(auto v : CGAL::vertices_around_face(m.halfedge(f), m)) corners.push_back(handle[std::size_t(v)]);
+        om.add_face(corners);
+      }
+    }
+    Open_mesh q3;
+    if(sized)
+    {
+      auto om_size = boost::make_function_property_map<boost::graph_traits<Open_mesh>::vertex_descriptor>(
+        [&](boost::graph_traits<Open_mesh>::vertex_descriptor v) {
+          return om.point(v)[2] > 0 ? 0.6 : 1.0;
+        });
+      CGAL::spectral_quadrangulate(om, q3, SQP::number_of_patches(40).sizing_map(om_size));
+    }
+    else CGAL::spectral_quadrangulate(om, q3, SQP::number_of_patches(40));
+    const auto got = as_numbers(q3);
+    BOOST_TEST((got.second == expected.second));
+    BOOST_TEST_REQUIRE(got.first.size() == expected.first.size());
+    double worst = 0;
+    for(std::size_t i = 0; i < got.first.size(); ++i)
+      for(int k = 0; k < 3; ++k) worst = (std::max)(worst, std::abs(got.first[i][k] - expected.first[i][k]));
+    BOOST_TEST(worst < 1e-6);
+#endif
   }
+}
+
+BOOST_AUTO_TEST_CASE(per_element_maps_on_several_components)
+{
+  // two spheres in one mesh, each with a sizing map of 0.5 on its upper half, a direction map,
+  // feature edges and a node: the maps follow each component (the same quads as each sphere
+  // alone, side by side)
+  Mesh both = unit_sphere(3, true);   // from an octahedron: the equator is made of edges
+  Mesh second = unit_sphere(3, true);
+  for(auto v : second.vertices()) second.point(v) = second.point(v) + K::Vector_3(5, 0, 0);
+  CGAL::copy_face_graph(second, both);
+  auto sizing = both.add_property_map<Vertex, double>("v:size", 1.).first;
+  auto direction = both.add_property_map<Vertex, K::Vector_3>("v:dir", K::Vector_3(0, 0, 1)).first;
+  auto feature = both.add_property_map<Mesh::Edge_index, bool>("e:feature", false).first;
+  for(auto v : both.vertices()) sizing[v] = both.point(v).z() > 0 ? 0.5 : 1.;
+  // the equator's edges are features on both spheres
+  for(auto e : both.edges())
+    feature[e] = std::abs(both.point(both.source(both.halfedge(e))).z()) < 1e-9 &&
+                 std::abs(both.point(both.target(both.halfedge(e))).z()) < 1e-9;
+  std::vector<Vertex> nodes;
+  for(auto v : both.vertices())
+    if(std::abs(both.point(v).z() - 1) < 1e-9) nodes.push_back(v);   // both north poles
+  BOOST_TEST_REQUIRE(nodes.size() == 2u);
+  std::size_t equator = 0;
+  for(auto e : both.edges()) equator += feature[e];
+  BOOST_TEST_REQUIRE(equator > 0u);
+
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(
+    both, q, SQP::sizing_map(sizing).direction_map(direction).edge_is_constrained_map(feature).node_vertices(nodes).number_of_patches(80));
+  BOOST_TEST(R.components == 2u);
+  BOOST_TEST(R.constrained);
+  BOOST_TEST(R.feature_edges == equator);
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 4);
+
+  // the first sphere alone, with its half of every map, gives the first half of the output
+  // (the components are numbered from their own points)
+  Mesh one = unit_sphere(3, true);
+  auto s1 = one.add_property_map<Vertex, double>("v:size", 1.).first;
+  auto d1 = one.add_property_map<Vertex, K::Vector_3>("v:dir", K::Vector_3(0, 0, 1)).first;
+  auto f1 = one.add_property_map<Mesh::Edge_index, bool>("e:feature", false).first;
+  for(auto v : one.vertices()) s1[v] = one.point(v).z() > 0 ? 0.5 : 1.;
+  for(auto e : one.edges())
+    f1[e] = std::abs(one.point(one.source(one.halfedge(e))).z()) < 1e-9 && std::abs(one.point(one.target(one.halfedge(e))).z()) < 1e-9;
+  const std::vector<Vertex> n1 = {nodes[0]};
+  Mesh q1;
+  CGAL::spectral_quadrangulate(one, q1, SQP::sizing_map(s1).direction_map(d1).edge_is_constrained_map(f1).node_vertices(n1).number_of_patches(40));
+  const auto a = as_numbers(q), b = as_numbers(q1);
+  // (the two spheres' areas differ in the last bits, so the size shared by area is 40 to 1e-15)
+  BOOST_TEST_REQUIRE(a.first.size() > b.first.size());
+  BOOST_TEST((std::vector<std::vector<std::size_t>>(a.second.begin(), a.second.begin() + b.second.size()) == b.second));
+  double worst = 0;
+  for(std::size_t i = 0; i < b.first.size(); ++i)
+    for(int k = 0; k < 3; ++k) worst = (std::max)(worst, std::abs(a.first[i][k] - b.first[i][k]));
+  BOOST_TEST(worst < 1e-8);
 }
 
 BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
@@ -1235,7 +1368,8 @@ BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
   for(auto v : other.vertices()) other.point(v) = other.point(v) + K::Vector_3(5, 0, 0);
   CGAL::copy_face_graph(other, two);
   auto size = two.add_property_map<Vertex, double>("v:size", 1.).first;
-  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(two, q, SQP::sizing_map(size)), SQ::Invalid_input);   // not with several components yet
+  size[*std::prev(two.vertices().end())] = 0.;   // a zero size on the second component
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(two, q, SQP::sizing_map(size)), SQ::Invalid_input);
   const Mesh ball = unit_sphere(3);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_patches(20).number_of_faces(100)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::subdivision(0)), SQ::Invalid_input);
