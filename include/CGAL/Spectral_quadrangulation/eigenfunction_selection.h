@@ -111,6 +111,7 @@ struct Candidate_score
   std::size_t saddles = 0;        ///< of its simplified complex (= quasi-dual patches)
   bool valid = false;             ///< its quasi-dual atlas is valid
   double e_square = 0;            ///< mean E_square at its extrema (when valid)
+  std::size_t border_nodes = 0;   ///< of its atlas (when valid)
 };
 
 /// The selected eigenfunction (Huang et al. 2008 §3.2) and the scores of every candidate.
@@ -204,10 +205,21 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
   if(!(patches > 0) || !std::isfinite(patches)) throw Invalid_input("select_eigenfunction: the number of patches must be positive");
   if(candidates < 2) throw Invalid_input("select_eigenfunction: at least 2 candidate eigenfunctions are needed");
   if(subdivision < 1) throw Invalid_input("select_eigenfunction: the subdivision must be at least 1");
+  // a layout must cut the border into sides of about a patch's size: border nodes ≈ its length
+  // over a patch side (face.off: one candidate of three had 2 border nodes for 46–60 expected, and
+  // its quads along the border were 15 times too long)
+  double border_length = 0;
+  {
+    const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
+                                                  CGAL::get_const_property_map(CGAL::vertex_point, tm));
+    for(auto h : halfedges(tm))
+      if(is_border(h, tm)) border_length += std::sqrt(CGAL::to_double(CGAL::squared_distance(get(vpm, source(h, tm)), get(vpm, target(h, tm)))));
+  }
   Eigenfunction_selection S;
   const std::size_t target = static_cast<std::size_t>(std::lround(patches));
   double sigma = eigenvalue_for_patches(ops.total_area, patches);
   double best_score = std::numeric_limits<double>::infinity();
+  const double expected_border_nodes = border_length / std::sqrt(ops.total_area / patches);
   for(int attempt = 0; attempt < 3; ++attempt)
   {
     auto t = Clock::now();
@@ -232,6 +244,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
         if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
       C.e_square = square_score(ops, band.vectors.col(static_cast<Eigen::Index>(c)), extrema).mean;
+      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m) C.border_nodes += atlas.node(m).on_border;
       atlases[c] = std::move(atlas);
     };
 #ifdef CGAL_LINKED_WITH_TBB
@@ -247,7 +260,12 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         const double off = std::abs(double(C.saddles) - patches) / patches;
         if(off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
         // the squarest within the tolerance, a miss in size costing like a little squareness
-        const double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
+        double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
+        if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
+#ifdef CGAL_SQ_DEBUG_SELECTION
+        std::cerr << "candidate " << c << ": saddles " << C.saddles << " E_square " << C.e_square << " border nodes " << C.border_nodes
+                  << " (expected " << expected_border_nodes << ")\n";
+#endif
         if(value < best_score)
         {
           best_score = value;

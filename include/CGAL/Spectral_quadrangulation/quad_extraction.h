@@ -226,6 +226,158 @@ inline Quad_soup extract_quad_soup(const Quad_layout& layout, const Seamless_par
   return Q;
 }
 
+namespace internal {
+
+// The soup's border points onto the input border, in order. Each is first put at the closest
+// point of the input border; the points between two consecutive layout nodes of a soup border
+// loop are then spread at equal arc length along the input border between the nodes' places.
+// Why: a fold of the map along the border (sliding border vertices are not kept in order) made
+// the projected points go back and forth, and the quads then missed a strip of the surface
+// along the border (face.off: 14 % Hausdorff distance).
+inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const Layout_geometry& geometry)
+{
+  const std::size_t none = std::numeric_limits<std::size_t>::max();
+  const std::size_t N = S.points.size();
+  // the input border as loops of directed edges (their face on the left), with arc lengths
+  std::vector<std::size_t> next_vertex(geometry.point.size(), none);
+  for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+  {
+    if(C.edge_faces[e][1] != no_cell) continue;
+    std::size_t a = C.edge_vertices[e][0], b = C.edge_vertices[e][1];
+    const auto& fv = C.face_vertices[C.edge_faces[e][0]];
+    for(int i = 0; i < 3; ++i)
+      if(fv[i] == b && fv[(i + 1) % 3] == a) std::swap(a, b);   // the face runs b → a: its border runs a → b
+    next_vertex[a] = b;
+  }
+  struct Loop
+  {
+    std::vector<std::size_t> vertex;
+    std::vector<double> arc;   // arc length at each vertex
+    double length = 0;
+  };
+  std::vector<Loop> loops;
+  std::vector<unsigned char> seen(geometry.point.size(), 0);
+  auto distance = [](const std::array<double, 3>& x, const std::array<double, 3>& y) {
+    return std::sqrt((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]));
+  };
+  for(std::size_t v = 0; v < next_vertex.size(); ++v)
+  {
+    if(next_vertex[v] == none || seen[v]) continue;
+    Loop L;
+    for(std::size_t w = v; w != none && !seen[w]; w = next_vertex[w])
+    {
+      seen[w] = 1;
+      L.vertex.push_back(w);
+      L.arc.push_back(L.length);
+      if(next_vertex[w] != none) L.length += distance(geometry.point[w], geometry.point[next_vertex[w]]);
+    }
+    if(L.length > 0) loops.push_back(std::move(L));
+  }
+  if(loops.empty()) return;
+  auto point_at = [&](const Loop& L, double t) {
+    t = std::fmod(t, L.length);
+    if(t < 0) t += L.length;
+    const std::size_t i = std::size_t(std::upper_bound(L.arc.begin(), L.arc.end(), t) - L.arc.begin()) - 1;
+    const auto& x = geometry.point[L.vertex[i]];
+    const auto& y = geometry.point[L.vertex[(i + 1) % L.vertex.size()]];
+    const double l = (i + 1 < L.arc.size() ? L.arc[i + 1] : L.length) - L.arc[i];
+    const double u = l > 0 ? (t - L.arc[i]) / l : 0.;
+    return std::array<double, 3>{x[0] + u * (y[0] - x[0]), x[1] + u * (y[1] - x[1]), x[2] + u * (y[2] - x[2])};
+  };
+  struct Place
+  {
+    std::size_t loop = 0;
+    double t = 0;   // arc length along it
+  };
+  auto closest_place = [&](const std::array<double, 3>& x) {
+    Place best;
+    double best_d = std::numeric_limits<double>::infinity();
+    for(std::size_t l = 0; l < loops.size(); ++l)
+    {
+      const Loop& L = loops[l];
+      for(std::size_t i = 0; i < L.vertex.size(); ++i)
+      {
+        const auto& a = geometry.point[L.vertex[i]];
+        const auto& b = geometry.point[L.vertex[(i + 1) % L.vertex.size()]];
+        double uu = 0, uw = 0;
+        for(int c = 0; c < 3; ++c)
+        {
+          uu += (b[c] - a[c]) * (b[c] - a[c]);
+          uw += (b[c] - a[c]) * (x[c] - a[c]);
+        }
+        const double u = uu > 0 ? (std::min)(1., (std::max)(0., uw / uu)) : 0.;
+        double dd = 0;
+        for(int c = 0; c < 3; ++c) dd += (a[c] + u * (b[c] - a[c]) - x[c]) * (a[c] + u * (b[c] - a[c]) - x[c]);
+        if(dd < best_d)
+        {
+          best_d = dd;
+          best.loop = l;
+          best.t = L.arc[i] + u * std::sqrt(uu);
+        }
+      }
+    }
+    return best;
+  };
+
+  // the soup's border loops, directed with their quad on the left (as the input's)
+  std::map<std::pair<std::size_t, std::size_t>, int> uses;
+  for(const auto& q : S.quads)
+    for(int a = 0; a < 4; ++a) ++uses[std::minmax(q[a], q[(a + 1) % 4])];
+  std::vector<std::size_t> soup_next(N, none);
+  for(const auto& q : S.quads)
+    for(int a = 0; a < 4; ++a)
+      if(uses[std::minmax(q[a], q[(a + 1) % 4])] == 1) soup_next[q[a]] = q[(a + 1) % 4];
+#ifdef CGAL_SQ_DEBUG_BORDER
+  { std::size_t once = 0, more = 0; for(const auto& [e, u] : uses) { once += u == 1; more += u > 2; } std::cerr << "soup edges used once " << once << ", more than twice " << more << "\n"; }
+#endif
+  std::vector<unsigned char> is_node(N, 0), done(N, 0);
+  for(std::size_t g : S.node_point)
+    if(g < N) is_node[g] = 1;
+  for(std::size_t start = 0; start < N; ++start)
+  {
+    if(soup_next[start] == none || done[start]) continue;
+    std::vector<std::size_t> ring;
+    for(std::size_t g = start; g != none && !done[g]; g = soup_next[g])
+    {
+      done[g] = 1;
+      ring.push_back(g);
+    }
+    std::vector<Place> place(ring.size());
+    for(std::size_t i = 0; i < ring.size(); ++i)
+    {
+      place[i] = closest_place(S.points[ring[i]]);
+      S.points[ring[i]] = point_at(loops[place[i].loop], place[i].t);
+    }
+    std::vector<std::size_t> anchors;
+    for(std::size_t i = 0; i < ring.size(); ++i)
+      if(is_node[ring[i]]) anchors.push_back(i);
+    if(anchors.empty()) anchors.push_back(0);
+    const std::size_t R = ring.size();
+#ifdef CGAL_SQ_DEBUG_BORDER
+    std::cerr << "soup border ring of " << R << " points, " << anchors.size() << " nodes, loop length " << loops[place[anchors[0]].loop].length << "; node places:";
+    for(std::size_t a : anchors) std::cerr << " " << a << "@" << place[a].t;
+    std::cerr << "\n";
+#endif
+    for(std::size_t a = 0; a < anchors.size(); ++a)
+    {
+      const std::size_t i0 = anchors[a], i1 = anchors[(a + 1) % anchors.size()];
+      const std::size_t count = (i1 + R - i0 - 1) % R;   // points strictly between (all others for one anchor)
+      if(count == 0 || place[i0].loop != place[i1].loop) continue;
+      const Loop& L = loops[place[i0].loop];
+      // the shorter way between the two nodes (nodes out of order, at a fold, stay local), the
+      // whole loop for a single node
+      double span = place[i1].t - place[i0].t;
+      if(anchors.size() == 1) span = L.length;
+      else if(span > 0.5 * L.length) span -= L.length;
+      else if(span < -0.5 * L.length) span += L.length;
+      for(std::size_t k = 1; k <= count; ++k)
+        S.points[ring[(i0 + k) % R]] = point_at(L, place[i0].t + span * double(k) / double(count + 1));
+    }
+  }
+}
+
+} // namespace internal
+
 /// Extracts the quads of a quasi-dual atlas from its parameterization: the integer grid of every
 /// quad's chart [0, d]², each grid point located in the triangle that covers it. A triangle's
 /// chart may reach past its quad's square (empty cells have none of their own): its points are
@@ -433,37 +585,7 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
       }
     if(!changed) break;
   }
-  // points of the soup's border (its edges met by one quad): onto the input border, at the
-  // closest point of its edges (those located in a fold of the map may lie inside)
-  std::vector<std::array<std::array<double, 3>, 2>> border_edges;
-  for(std::size_t e = 0; e < C.number_of_edges(); ++e)
-    if(C.edge_faces[e][1] == none) border_edges.push_back({geometry.point[C.edge_vertices[e][0]], geometry.point[C.edge_vertices[e][1]]});
-  if(!border_edges.empty())
-  {
-    std::map<std::pair<std::size_t, std::size_t>, int> edge_uses;
-    for(const auto& q : S.quads)
-      for(int a = 0; a < 4; ++a) ++edge_uses[std::minmax(q[a], q[(a + 1) % 4])];
-    std::vector<unsigned char> on_border(next, 0);
-    for(const auto& [edge, uses] : edge_uses)
-      if(uses == 1) on_border[edge.first] = on_border[edge.second] = 1;
-    for(std::size_t g = 0; g < next; ++g)
-    {
-      if(!on_border[g]) continue;
-      const std::array<double, 3> x = S.points[g];
-      double best = std::numeric_limits<double>::infinity();
-      for(const auto& E : border_edges)
-      {
-        std::array<double, 3> u, w;
-        double uu = 0, uw = 0;
-        for(int c = 0; c < 3; ++c) { u[c] = E[1][c] - E[0][c]; w[c] = x[c] - E[0][c]; uu += u[c] * u[c]; uw += u[c] * w[c]; }
-        const double t = uu > 0 ? (std::min)(1., (std::max)(0., uw / uu)) : 0.;
-        std::array<double, 3> y;
-        double dd = 0;
-        for(int c = 0; c < 3; ++c) { y[c] = E[0][c] + t * u[c]; dd += (y[c] - x[c]) * (y[c] - x[c]); }
-        if(dd < best) { best = dd; S.points[g] = y; }
-      }
-    }
-  }
+  if(C.number_of_edges() > 0) internal::place_border_points(S, C, geometry);
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;
 }
