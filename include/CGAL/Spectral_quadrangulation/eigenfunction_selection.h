@@ -213,7 +213,14 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
     const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
                                                   CGAL::get_const_property_map(CGAL::vertex_point, tm));
     for(auto h : halfedges(tm))
-      if(is_border(h, tm)) border_length += std::sqrt(CGAL::to_double(CGAL::squared_distance(get(vpm, source(h, tm)), get(vpm, target(h, tm)))));
+      if(is_border(h, tm))
+      {
+        const auto& p = get(vpm, source(h, tm));
+        const auto& q = get(vpm, target(h, tm));
+        const double dx = CGAL::to_double(q.x()) - CGAL::to_double(p.x()), dy = CGAL::to_double(q.y()) - CGAL::to_double(p.y()),
+                     dz = CGAL::to_double(q.z()) - CGAL::to_double(p.z());
+        border_length += std::sqrt(dx * dx + dy * dy + dz * dz);
+      }
   }
   Eigenfunction_selection S;
   const std::size_t target = static_cast<std::size_t>(std::lround(patches));

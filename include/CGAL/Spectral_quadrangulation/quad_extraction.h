@@ -230,7 +230,8 @@ namespace internal {
 
 // The soup's border points onto the input border, in order. Each is first put at the closest
 // point of the input border; the points between two consecutive layout nodes of a soup border
-// loop are then spread at equal arc length along the input border between the nodes' places.
+// loop are then spread at equal arc length along the input border between the nodes' places,
+// the input border's sharp corners there each taking the nearest of them.
 // Why: a fold of the map along the border (sliding border vertices are not kept in order) made
 // the projected points go back and forth, and the quads then missed a strip of the surface
 // along the border (face.off: 14 % Hausdorff distance).
@@ -252,7 +253,8 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
   struct Loop
   {
     std::vector<std::size_t> vertex;
-    std::vector<double> arc;   // arc length at each vertex
+    std::vector<double> arc;      // arc length at each vertex
+    std::vector<double> corner;   // arc lengths of the sharp corners (turn > 45°), increasing
     double length = 0;
   };
   std::vector<Loop> loops;
@@ -270,6 +272,21 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       L.vertex.push_back(w);
       L.arc.push_back(L.length);
       if(next_vertex[w] != none) L.length += distance(geometry.point[w], geometry.point[next_vertex[w]]);
+    }
+    const std::size_t m = L.vertex.size();
+    for(std::size_t i = 0; i < m && m > 2; ++i)
+    {
+      const auto& p = geometry.point[L.vertex[(i + m - 1) % m]];
+      const auto& x = geometry.point[L.vertex[i]];
+      const auto& q = geometry.point[L.vertex[(i + 1) % m]];
+      double dot = 0, a2 = 0, b2 = 0;
+      for(int c = 0; c < 3; ++c)
+      {
+        dot += (x[c] - p[c]) * (q[c] - x[c]);
+        a2 += (x[c] - p[c]) * (x[c] - p[c]);
+        b2 += (q[c] - x[c]) * (q[c] - x[c]);
+      }
+      if(a2 > 0 && b2 > 0 && dot < std::cos(CGAL_PI / 4) * std::sqrt(a2 * b2)) L.corner.push_back(L.arc[i]);
     }
     if(L.length > 0) loops.push_back(std::move(L));
   }
@@ -370,8 +387,35 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       if(anchors.size() == 1) span = L.length;
       else if(span > 0.5 * L.length) span -= L.length;
       else if(span < -0.5 * L.length) span += L.length;
-      for(std::size_t k = 1; k <= count; ++k)
-        S.points[ring[(i0 + k) % R]] = point_at(L, place[i0].t + span * double(k) / double(count + 1));
+      // evenly spread, but the border's sharp corners between the two nodes each take the
+      // nearest point (in order), the others spread evenly between those fixed
+      const double length = std::abs(span), sign = span >= 0 ? 1. : -1.;
+      std::vector<double> u(count + 2, -1.);
+      u[0] = 0;
+      u[count + 1] = length;
+      std::vector<double> inside;   // the corners' distances from the first node, along the way
+      for(double c : L.corner)
+      {
+        double w = std::fmod(sign * (c - place[i0].t), L.length);
+        if(w < 0) w += L.length;
+        if(w > 0 && w < length) inside.push_back(w);
+      }
+      std::sort(inside.begin(), inside.end());
+      std::size_t last = 0;
+      for(double w : inside)
+      {
+        const std::size_t k = (std::max)(last + 1, std::size_t(std::lround(w / length * double(count + 1))));
+        if(k > count) break;
+        u[k] = w;
+        last = k;
+      }
+      for(std::size_t k = 1, fixed = 0; k <= count + 1; ++k)   // the gaps filled linearly
+      {
+        if(u[k] < 0) continue;
+        for(std::size_t j = fixed + 1; j < k; ++j) u[j] = u[fixed] + (u[k] - u[fixed]) * double(j - fixed) / double(k - fixed);
+        fixed = k;
+      }
+      for(std::size_t k = 1; k <= count; ++k) S.points[ring[(i0 + k) % R]] = point_at(L, place[i0].t + sign * u[k]);
     }
   }
 }
