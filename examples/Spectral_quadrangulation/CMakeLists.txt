@@ -14,4 +14,12 @@ if(BUILD_TESTING)
   # the README's first command: the default run on CGAL's elephant must succeed (exit status 0)
   add_test(NAME example_quadrangulate COMMAND quadrangulate WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(example_quadrangulate PROPERTIES LABELS "unit")
+  # every option does what it says (files made by the script, knot1 from CGAL's data set)
+  set(SQ_TOOL_TEST ${CMAKE_CURRENT_SOURCE_DIR}/../../test/Spectral_quadrangulation/scripts/test_quadrangulate_tool.sh)
+  if(EXISTS ${SQ_TOOL_TEST} AND CGAL_DATA_DIR)
+    add_test(NAME quadrangulate_options
+             COMMAND sh ${SQ_TOOL_TEST} $<TARGET_FILE:quadrangulate> ${CGAL_DATA_DIR}/meshes/knot1.off
+                     ${CMAKE_CURRENT_BINARY_DIR}/quadrangulate_options)
+    set_tests_properties(quadrangulate_options PROPERTIES LABELS "unit;tool" TIMEOUT 600)
+  endif()
 endif()

@@ -1,10 +1,13 @@
 // Quadrangulates a triangle mesh (default: CGAL's elephant) with the package's defaults
 // and writes the quads next to it as <stem>_quad.off, with a line of figures on stdout.
-// A first version of issue 7's tool: more options are still to come.
 //
 // usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]
-//                      [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]
-//                      [--features ANGLE|none] [--primal] [--threads N] [--report FILE.json] [--quiet]
+//                      [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]
+//                      [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal]
+//                      [--threads N] [--report FILE.json] [--quiet]
+// Files are plain numbers in the input's vertex order: --sizing one relative edge length per
+// vertex, --direction one vector (3 numbers) per vertex, --features vertex-index pairs (one
+// edge each), --nodes vertex indices.
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -19,7 +22,10 @@
 #include <tbb/global_control.h>
 #endif
 
+#include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <iostream>
@@ -78,10 +84,15 @@ int main(int argc, char** argv)
   double edge_length = 0;
   int threads = 0;
   bool primal = false;
+  std::string sizing_file, direction_file, features_file, nodes_file;
   const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]\n"
-                      "                     [--orientation-weight W] [--alignment-weight W] [--direction curvature|none]\n"
-                      "                     [--features ANGLE|none] [--primal] [--threads N] [--report FILE.json] [--quiet]\n"
+                      "                     [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]\n"
+                      "                     [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal]\n"
+                      "                     [--threads N] [--report FILE.json] [--quiet]\n"
                       "INPUT defaults to CGAL's meshes/elephant.off, OUTPUT to <input-stem>_quad.off.\n"
+                      "FILEs hold plain numbers in the input's vertex order: --sizing one relative edge length per vertex,\n"
+                      "--direction one vector (x y z) per vertex, --features vertex-index pairs (one edge each),\n"
+                      "--nodes vertex indices (critical points of the field).\n"
                       "exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage\n";
   for(int a = 1; a < argc; ++a)
   {
@@ -103,11 +114,18 @@ int main(int argc, char** argv)
     {
       if(a + 1 >= argc) { std::cerr << "quadrangulate: " << arg << " needs a value\n"; return 64; }
       const std::string v = argv[a + 1];
-      if(arg == "--direction" && v == "none") { w1 = 0; ++a; }
-      else if(arg == "--direction" && v == "curvature") { if(w1 == 0) w1 = 0.5; ++a; }
-      else if(arg == "--features" && v == "none") { feature_angle = -1; ++a; }
-      else if(arg == "--features") feature_angle = value();
-      else { std::cerr << "quadrangulate: --direction takes curvature or none\n"; return 64; }
+      const bool number = !v.empty() && (std::isdigit(static_cast<unsigned char>(v[0])) || v[0] == '.');
+      if(arg == "--direction" && v == "none") { w1 = 0; direction_file.clear(); ++a; }
+      else if(arg == "--direction" && v == "curvature") { if(w1 == 0) w1 = 0.5; direction_file.clear(); ++a; }
+      else if(arg == "--direction") { direction_file = v; ++a; }
+      else if(v == "none") { feature_angle = -1; features_file.clear(); ++a; }
+      else if(number) { feature_angle = value(); features_file.clear(); }
+      else { features_file = v; feature_angle = -1; ++a; }
+    }
+    else if(arg == "--sizing" || arg == "--nodes")
+    {
+      if(a + 1 >= argc) { std::cerr << "quadrangulate: " << arg << " needs a file\n"; return 64; }
+      (arg == "--sizing" ? sizing_file : nodes_file) = argv[++a];
     }
     else if(arg == "--report")
     {
@@ -134,12 +152,73 @@ int main(int argc, char** argv)
     std::cerr << "quadrangulate: cannot read a polygon mesh from " << input << "\n";
     return 1;
   }
+  // the per-vertex and per-edge files, in the input's vertex order
+  typedef Mesh::Vertex_index Vertex;
+  auto numbers = [&](const std::string& file, std::size_t per_item, std::size_t items, const char* what) {
+    std::ifstream in(file);
+    std::vector<double> x;
+    double y;
+    while(in >> y) x.push_back(y);
+    if(!in.eof() || x.empty() || x.size() % per_item != 0 || (items > 0 && x.size() != per_item * items))
+    {
+      std::cerr << "quadrangulate: invalid input: " << file << " must hold " << what << "\n";
+      std::exit(1);
+    }
+    return x;
+  };
+  auto sizing = mesh.add_property_map<Vertex, double>("v:quadrangulate_sizing", 1.).first;
+  auto direction = mesh.add_property_map<Vertex, K::Vector_3>("v:quadrangulate_direction", CGAL::NULL_VECTOR).first;
+  auto feature = mesh.add_property_map<Mesh::Edge_index, bool>("e:quadrangulate_feature", false).first;
+  std::vector<Vertex> nodes;
+  const std::size_t V = mesh.number_of_vertices();
+  auto vertex_of = [&](double i, const std::string& file) {
+    if(!(i >= 0 && i < double(V) && i == std::floor(i)))
+    {
+      std::cerr << "quadrangulate: invalid input: " << file << " names vertex " << i << " (the mesh has " << V << ")\n";
+      std::exit(1);
+    }
+    return Vertex(Mesh::size_type(i));
+  };
+  if(!sizing_file.empty())
+  {
+    const std::vector<double> h = numbers(sizing_file, 1, V, "one size per vertex");
+    for(std::size_t i = 0; i < V; ++i) sizing[Vertex(Mesh::size_type(i))] = h[i];
+  }
+  if(!direction_file.empty())
+  {
+    const std::vector<double> x = numbers(direction_file, 3, V, "one vector (x y z) per vertex");
+    for(std::size_t i = 0; i < V; ++i) direction[Vertex(Mesh::size_type(i))] = K::Vector_3(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+  }
+  if(!features_file.empty())
+  {
+    const std::vector<double> x = numbers(features_file, 2, 0, "vertex-index pairs");
+    for(std::size_t i = 0; i < x.size(); i += 2)
+    {
+      const auto h = CGAL::halfedge(vertex_of(x[i], features_file), vertex_of(x[i + 1], features_file), mesh);
+      if(!h.second)
+      {
+        std::cerr << "quadrangulate: invalid input: " << features_file << ": " << x[i] << " " << x[i + 1] << " is not an edge\n";
+        return 1;
+      }
+      feature[mesh.edge(h.first)] = true;
+    }
+  }
+  if(!direction_file.empty() && w1 == 0) w1 = 0.5;   // a user field is followed by default
+  if(!nodes_file.empty())
+    for(double i : numbers(nodes_file, 1, 0, "vertex indices")) nodes.push_back(vertex_of(i, nodes_file));
   try
   {
+    // the package compiles its stages once for all these variants (they differ in the front only)
     auto run = [&](const auto& np) {
-      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet}).use_quasi_dual_complex(!primal);
-      return feature_angle >= 0 ? CGAL::spectral_quadrangulate(mesh, quads, np2.feature_angle(feature_angle))
-                                : CGAL::spectral_quadrangulate(mesh, quads, np2);
+      const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet})
+                         .use_quasi_dual_complex(!primal).sizing_map(sizing).node_vertices(nodes);
+      auto with_features = [&](const auto& np3) {
+        if(!features_file.empty()) return CGAL::spectral_quadrangulate(mesh, quads, np3.edge_is_constrained_map(feature));
+        if(feature_angle >= 0) return CGAL::spectral_quadrangulate(mesh, quads, np3.feature_angle(feature_angle));
+        return CGAL::spectral_quadrangulate(mesh, quads, np3);
+      };
+      if(!direction_file.empty()) return with_features(np2.direction_map(direction));
+      return with_features(np2);
     };
     SQ::Quadrangulation_report R;
     if(patches > 0) R = run(SQP::number_of_patches(patches));

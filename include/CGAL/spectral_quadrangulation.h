@@ -456,8 +456,28 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   else patches = patches_for_faces(o.size == Run_options::faces ? share * o.size_value : double(num_vertices(tm)), d);
   if(!(patches > 0) || !std::isfinite(patches)) throw_invalid_input("the requested size must be positive and finite");
   // fewer than a cube's six patches has no quad layout of a closed surface; more than one per
-  // eight vertices cannot be resolved by the mesh (a tenth capped the default d = 3 at 0.9 V faces)
-  patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.125 * double(num_vertices(tm))));
+  // eight vertices cannot be resolved by the mesh (a tenth capped the default d = 3 at 0.9 V faces),
+  // and with a sizing map not where the sizes are smallest: there the patches are denser by
+  // 1/h² over its mean, so the cap is scaled by mean(1/h²) / P90(1/h²) (the field aliases past
+  // it and gathers in the coarse part: knot1 with ½ on one half had longer edges there)
+  double resolution = 1.;
+  {
+    std::vector<double> density(num_vertices(tm));
+    double weighted = 0, area = 0;
+    for(std::size_t i = 0; i < density.size(); ++i)
+    {
+      density[i] = ops.D[Eigen::Index(i)] / ops.area[Eigen::Index(i)];
+      weighted += ops.D[Eigen::Index(i)];
+      area += ops.area[Eigen::Index(i)];
+    }
+    auto p90 = density.begin() + std::ptrdiff_t(0.9 * double(density.size() - 1));
+    std::nth_element(density.begin(), p90, density.end());
+    if(*p90 > 0 && area > 0) resolution = (std::min)(1., weighted / area / *p90);
+    // and a margin past which the localisation jumps (10k sphere, ½ on one half: the edge
+    // length ratio is 0.42 at 700 patches, 0.84 at 790)
+    if(resolution < 0.99) resolution *= 0.8;
+  }
+  patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.125 * resolution * double(num_vertices(tm))));
   R.target_patches = patches;
 
   // feature lines: the user's edges, else CGAL's detection when `feature_angle` is given

@@ -1167,6 +1167,37 @@ BOOST_AUTO_TEST_CASE(several_components_one_by_one)
   BOOST_TEST(both.number_of_faces() == q.number_of_faces());
 }
 
+BOOST_AUTO_TEST_CASE(sizing_map_on_half_a_sphere)
+{
+  // h = ½ on the upper half of a 10k-vertex sphere, the default call: quads of about half the
+  // edge length there (4× the density), closed, χ = 2, near the input
+  Mesh m = unit_sphere(5);
+  auto h = m.add_property_map<Vertex, double>("v:size", 1.).first;
+  for(auto v : m.vertices()) h[v] = m.point(v).z() > 0 ? 0.5 : 1.;
+  Mesh q;
+  CGAL::spectral_quadrangulate(m, q, SQP::sizing_map(h));
+  double length[2] = {0, 0};
+  std::size_t count[2] = {0, 0};
+  for(auto e : q.edges())
+  {
+    const Point& a = q.point(q.source(q.halfedge(e)));
+    const Point& b = q.point(q.target(q.halfedge(e)));
+    const int upper = a.z() + b.z() > 0;
+    length[upper] += std::sqrt(CGAL::squared_distance(a, b));
+    ++count[upper];
+  }
+  const double ratio = (length[1] / double(count[1])) / (length[0] / double(count[0]));
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+  BOOST_TEST_MESSAGE("sizing ½ on half a sphere: " << Qm.quads << " quads, edge length ratio " << ratio << ", Hausdorff "
+                     << Qm.hausdorff_relative << ", " << Qm.inverted_quads << " inverted");
+  BOOST_TEST(ratio >= 0.4);
+  BOOST_TEST(ratio <= 0.65);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 2);
+  BOOST_TEST(Qm.hausdorff_relative < 0.03);
+}
+
 BOOST_AUTO_TEST_CASE(meshes_with_border)
 {
   // a hemisphere and a square: pure quads, manifold, open, χ kept, the output's border on the
