@@ -269,10 +269,6 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         // the squarest within the tolerance, a miss in size costing like a little squareness
         double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
         if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
-#ifdef CGAL_SQ_DEBUG_SELECTION
-        std::cerr << "candidate " << c << ": saddles " << C.saddles << " E_square " << C.e_square << " border nodes " << C.border_nodes
-                  << " (expected " << expected_border_nodes << ")\n";
-#endif
         if(value < best_score)
         {
           best_score = value;

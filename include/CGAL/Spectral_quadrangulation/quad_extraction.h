@@ -344,9 +344,6 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
   for(const auto& q : S.quads)
     for(int a = 0; a < 4; ++a)
       if(uses[std::minmax(q[a], q[(a + 1) % 4])] == 1) soup_next[q[a]] = q[(a + 1) % 4];
-#ifdef CGAL_SQ_DEBUG_BORDER
-  { std::size_t once = 0, more = 0; for(const auto& [e, u] : uses) { once += u == 1; more += u > 2; } std::cerr << "soup edges used once " << once << ", more than twice " << more << "\n"; }
-#endif
   std::vector<unsigned char> is_node(N, 0), done(N, 0);
   for(std::size_t g : S.node_point)
     if(g < N) is_node[g] = 1;
@@ -370,11 +367,6 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       if(is_node[ring[i]]) anchors.push_back(i);
     if(anchors.empty()) anchors.push_back(0);
     const std::size_t R = ring.size();
-#ifdef CGAL_SQ_DEBUG_BORDER
-    std::cerr << "soup border ring of " << R << " points, " << anchors.size() << " nodes, loop length " << loops[place[anchors[0]].loop].length << "; node places:";
-    for(std::size_t a : anchors) std::cerr << " " << a << "@" << place[a].t;
-    std::cerr << "\n";
-#endif
     for(std::size_t a = 0; a < anchors.size(); ++a)
     {
       const std::size_t i0 = anchors[a], i1 = anchors[(a + 1) % anchors.size()];
