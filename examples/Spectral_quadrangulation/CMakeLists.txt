@@ -10,7 +10,21 @@ target_link_libraries(mesh_spectrum PRIVATE CGAL::Spectral_quadrangulation CGAL:
 
 add_executable(quadrangulate quadrangulate.cpp)
 target_link_libraries(quadrangulate PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
+# one idea each, each runnable without arguments and run by CTest
+add_executable(polyhedron_quadrangulation polyhedron_quadrangulation.cpp)
+target_link_libraries(polyhedron_quadrangulation PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
+if(TARGET OpenMesh::OpenMesh)
+  add_executable(openmesh_quadrangulation openmesh_quadrangulation.cpp)
+  target_link_libraries(openmesh_quadrangulation PRIVATE CGAL::Spectral_quadrangulation CGAL::Data OpenMesh::OpenMesh)
+endif()
+
 if(BUILD_TESTING)
+  foreach(example polyhedron_quadrangulation openmesh_quadrangulation)
+    if(TARGET ${example})
+      add_test(NAME example_${example} COMMAND ${example} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+      set_tests_properties(example_${example} PROPERTIES LABELS "unit;example")
+    endif()
+  endforeach()
   # the README's first command: the default run on CGAL's elephant must succeed (exit status 0)
   add_test(NAME example_quadrangulate COMMAND quadrangulate WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(example_quadrangulate PROPERTIES LABELS "unit")
