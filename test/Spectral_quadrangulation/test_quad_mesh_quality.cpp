@@ -3,6 +3,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polyhedron_3.h>

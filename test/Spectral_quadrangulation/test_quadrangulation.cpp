@@ -1217,6 +1217,9 @@ BOOST_AUTO_TEST_CASE(meshes_with_border)
     BOOST_TEST(atlas::border_gap(q, m) < 1e-9);
     BOOST_TEST(Qm.hausdorff_relative < 0.03);
     BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()));
+    std::size_t zero_edges = 0;   // no two neighbours at one place (the border points are spread)
+    for(auto e : q.edges()) zero_edges += q.point(q.source(q.halfedge(e))) == q.point(q.target(q.halfedge(e)));
+    BOOST_TEST(zero_edges == 0u);
   }
 }
 

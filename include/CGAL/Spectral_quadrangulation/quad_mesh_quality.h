@@ -18,9 +18,7 @@
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
-#include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 #include <CGAL/Surface_mesh.h>
-#include <CGAL/boost/graph/copy_face_graph.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
 #include <CGAL/boost/graph/named_params_helper.h>
@@ -79,9 +77,25 @@ typedef CGAL::Surface_mesh<Distance_kernel::Point_3> Distance_mesh;
 template <class PolygonMesh, class VertexPointMap>
 Distance_mesh triangulated_copy(const PolygonMesh& pm, const VertexPointMap& vpm)
 {
+  // a fan of triangles per face, each triangle with its own three vertices: nothing can fail
+  // on folded or degenerate faces (CGAL's triangulate_faces refuses some), and triangles of
+  // zero area, which carry no samples and no distance of their own, are left out
   Distance_mesh out;
-  CGAL::copy_face_graph(pm, out, CGAL::parameters::vertex_point_map(vpm));
-  CGAL::Polygon_mesh_processing::triangulate_faces(out);
+  std::vector<Distance_kernel::Point_3> corner;
+  for(auto f : faces(pm))
+  {
+    corner.clear();
+    for(auto v : CGAL::vertices_around_face(halfedge(f, pm), pm))
+    {
+      const auto& p = get(vpm, v);
+      corner.emplace_back(CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z()));
+    }
+    for(std::size_t i = 1; i + 1 < corner.size(); ++i)
+    {
+      if(CGAL::collinear(corner[0], corner[i], corner[i + 1])) continue;
+      out.add_face(out.add_vertex(corner[0]), out.add_vertex(corner[i]), out.add_vertex(corner[i + 1]));
+    }
+  }
   return out;
 }
 
@@ -245,6 +259,7 @@ Quad_mesh_quality compute_quad_mesh_quality_with_reference(const PolygonMesh& pm
   const internal::Distance_mesh a = internal::triangulated_copy(pm, vpm);
   const internal::Distance_mesh b =
     internal::triangulated_copy(reference, CGAL::get_const_property_map(CGAL::vertex_point, reference));
+  if(num_faces(a) == 0 || num_faces(b) == 0) return q;   // nothing of positive area to sample
   const CGAL::Bbox_3 box = CGAL::Polygon_mesh_processing::bbox(b);
   const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                     CGAL::square(box.zmax() - box.zmin()));
