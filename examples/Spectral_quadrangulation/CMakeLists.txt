@@ -11,15 +11,20 @@ target_link_libraries(mesh_spectrum PRIVATE CGAL::Spectral_quadrangulation CGAL:
 add_executable(quadrangulate quadrangulate.cpp)
 target_link_libraries(quadrangulate PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
 # one idea each, each runnable without arguments and run by CTest
-add_executable(polyhedron_quadrangulation polyhedron_quadrangulation.cpp)
-target_link_libraries(polyhedron_quadrangulation PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
+set(SQ_EXAMPLES surface_mesh_quadrangulation polyhedron_quadrangulation direction_field_quadrangulation
+                sizing_field_quadrangulation feature_edges_quadrangulation node_constraints_quadrangulation
+                quality_report custom_solver_traits)
+foreach(example ${SQ_EXAMPLES})
+  add_executable(${example} ${example}.cpp)
+  target_link_libraries(${example} PRIVATE CGAL::Spectral_quadrangulation CGAL::Data)
+endforeach()
 if(TARGET OpenMesh::OpenMesh)
   add_executable(openmesh_quadrangulation openmesh_quadrangulation.cpp)
   target_link_libraries(openmesh_quadrangulation PRIVATE CGAL::Spectral_quadrangulation CGAL::Data OpenMesh::OpenMesh)
 endif()
 
 if(BUILD_TESTING)
-  foreach(example polyhedron_quadrangulation openmesh_quadrangulation)
+  foreach(example ${SQ_EXAMPLES} openmesh_quadrangulation)
     if(TARGET ${example})
       add_test(NAME example_${example} COMMAND ${example} WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
       set_tests_properties(example_${example} PROPERTIES LABELS "unit;example")

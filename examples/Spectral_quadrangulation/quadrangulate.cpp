@@ -4,10 +4,13 @@
 // usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]
 //                      [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]
 //                      [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal]
-//                      [--threads N] [--report FILE.json] [--quiet]
+//                      [--threads N] [--report FILE.json] [--complex FILE] [--quiet]
 // Files are plain numbers in the input's vertex order: --sizing one relative edge length per
 // vertex, --direction one vector (3 numbers) per vertex, --features vertex-index pairs (one
-// edge each), --nodes vertex indices.
+// edge each), --nodes vertex indices. --complex writes the layout's lines (the quad sides of the
+// quasi-dual complex, or the primal arcs with --primal) on the output's points: a Wavefront OBJ of
+// `l` elements when FILE ends in .obj, else CGAL's polylines text (one line "n x1 y1 z1 ... xn yn zn"
+// per polyline).
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
@@ -29,6 +32,7 @@
 #include <fstream>
 #include <memory>
 #include <iostream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -77,7 +81,7 @@ struct Progress
 int main(int argc, char** argv)
 {
   std::vector<std::string> files;
-  std::string report_file;
+  std::string report_file, complex_file;
   bool quiet = false;
   double faces = 0, patches = 0, w1 = 0, w2 = 1.0, feature_angle = -1;
   int d = 3;
@@ -88,11 +92,12 @@ int main(int argc, char** argv)
   const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]\n"
                       "                     [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]\n"
                       "                     [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal]\n"
-                      "                     [--threads N] [--report FILE.json] [--quiet]\n"
+                      "                     [--threads N] [--report FILE.json] [--complex FILE] [--quiet]\n"
                       "INPUT defaults to CGAL's meshes/elephant.off, OUTPUT to <input-stem>_quad.off.\n"
                       "FILEs hold plain numbers in the input's vertex order: --sizing one relative edge length per vertex,\n"
                       "--direction one vector (x y z) per vertex, --features vertex-index pairs (one edge each),\n"
                       "--nodes vertex indices (critical points of the field).\n"
+                      "--complex FILE writes the layout's lines (OBJ if FILE ends in .obj, else one \"n x1 y1 z1 ...\" line each).\n"
                       "exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage\n";
   for(int a = 1; a < argc; ++a)
   {
@@ -127,10 +132,10 @@ int main(int argc, char** argv)
       if(a + 1 >= argc) { std::cerr << "quadrangulate: " << arg << " needs a file\n"; return 64; }
       (arg == "--sizing" ? sizing_file : nodes_file) = argv[++a];
     }
-    else if(arg == "--report")
+    else if(arg == "--report" || arg == "--complex")
     {
-      if(a + 1 >= argc) { std::cerr << "quadrangulate: --report needs a file\n"; return 64; }
-      report_file = argv[++a];
+      if(a + 1 >= argc) { std::cerr << "quadrangulate: " << arg << " needs a file\n"; return 64; }
+      (arg == "--report" ? report_file : complex_file) = argv[++a];
     }
     else if(arg == "--quiet") quiet = true;
     else if(arg == "--help") { std::cout << usage; return 0; }
@@ -206,12 +211,14 @@ int main(int argc, char** argv)
   if(!direction_file.empty() && w1 == 0) w1 = 0.5;   // a user field is followed by default
   if(!nodes_file.empty())
     for(double i : numbers(nodes_file, 1, 0, "vertex indices")) nodes.push_back(vertex_of(i, nodes_file));
+  std::vector<std::vector<K::Point_3>> lines;
   try
   {
     // the package compiles its stages once for all these variants (they differ in the front only)
     auto run = [&](const auto& np) {
       const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet})
-                         .use_quasi_dual_complex(!primal).sizing_map(sizing).node_vertices(nodes);
+                         .use_quasi_dual_complex(!primal).sizing_map(sizing).node_vertices(nodes)
+                         .layout_polylines(std::back_inserter(lines));
       auto with_features = [&](const auto& np3) {
         if(!features_file.empty()) return CGAL::spectral_quadrangulate(mesh, quads, np3.edge_is_constrained_map(feature));
         if(feature_angle >= 0) return CGAL::spectral_quadrangulate(mesh, quads, np3.feature_angle(feature_angle));
@@ -230,6 +237,38 @@ int main(int argc, char** argv)
     {
       std::cerr << "quadrangulate: cannot write " << output << "\n";
       return 1;
+    }
+    if(!complex_file.empty())
+    {
+      std::ofstream out(complex_file);
+      out.precision(17);
+      const bool obj = complex_file.size() >= 4 && complex_file.compare(complex_file.size() - 4, 4, ".obj") == 0;
+      if(obj)
+      {
+        out << "# layout of " << output << ": " << lines.size() << " lines\n";
+        for(const auto& l : lines)
+          for(const auto& p : l) out << "v " << p << "\n";
+        std::size_t first = 1;
+        for(const auto& l : lines)
+        {
+          out << "l";
+          for(std::size_t i = 0; i < l.size(); ++i) out << " " << first + i;
+          out << "\n";
+          first += l.size();
+        }
+      }
+      else
+        for(const auto& l : lines)
+        {
+          out << l.size();
+          for(const auto& p : l) out << " " << p;
+          out << "\n";
+        }
+      if(!out)
+      {
+        std::cerr << "quadrangulate: cannot write " << complex_file << "\n";
+        return 1;
+      }
     }
     if(!report_file.empty())
     {

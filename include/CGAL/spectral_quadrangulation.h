@@ -348,6 +348,7 @@ struct Run_options
   double orientation_weight = 0, alignment_weight = 1;
   bool detect_features = false;
   double feature_angle = 0;
+  bool primal = false;   // the primal complex's cells, from the quasi-dual grid of 2 × subdivision
 };
 
 template <class NPin>
@@ -393,8 +394,7 @@ Run_options read_run_options(const NPin& np)
   if(!(o.orientation_weight >= 0) || !(o.alignment_weight >= 0) || !std::isfinite(o.orientation_weight) ||
      !std::isfinite(o.alignment_weight))
     throw_invalid_input("the orientation and alignment weights must be finite and non-negative");
-  if(!choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true))
-    throw_invalid_input("only the quasi-dual complex is implemented (use_quasi_dual_complex(false) is not)");
+  o.primal = !choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true);
   if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
   {
     o.detect_features = true;
@@ -428,9 +428,15 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   R.input_vertices = num_vertices(tm);
   R.input_faces = num_faces(tm);
   R.input_euler = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) + static_cast<long>(num_faces(tm));
-  const int d = o.subdivision;
+  // the primal complex is read off the quasi-dual grid of twice the subdivision (primal_quad_soup)
+  const int d = o.primal ? 2 * o.subdivision : o.subdivision;
   const double w1 = o.orientation_weight, w2 = o.alignment_weight;
-  R.subdivision = d;
+  R.subdivision = o.subdivision;
+  if(o.primal)
+    for(auto h : halfedges(tm))
+      if(is_border(h, tm))
+        throw_invalid_input("the primal complex is implemented for closed surfaces only (this one has a border): "
+                            "use the quasi-dual complex");
 
   // progress and cancellation: asked before and after every stage (never once the output is written)
   auto check_stop = [&](Quadrangulation_stage s, bool after) {
@@ -451,9 +457,11 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
                         std::to_string(o.candidates) + " eigenfunctions (at least " + std::to_string(2 * o.candidates + 2) +
                         " are needed)");
   double patches;
+  // in quasi-dual quads of the subdivision asked; a primal cell is half of one (2 per quad)
   if(o.size == Run_options::patches) patches = share * o.size_value;
-  else if(o.size == Run_options::edge_length) patches = patches_for_edge_length(ops.total_area, o.size_value, d);
-  else patches = patches_for_faces(o.size == Run_options::faces ? share * o.size_value : double(num_vertices(tm)), d);
+  else if(o.size == Run_options::edge_length) patches = patches_for_edge_length(ops.total_area, o.size_value, o.subdivision);
+  else patches = patches_for_faces(o.size == Run_options::faces ? share * o.size_value : double(num_vertices(tm)), o.subdivision);
+  if(o.primal) patches *= 0.5;
   if(!(patches > 0) || !std::isfinite(patches)) throw_invalid_input("the requested size must be positive and finite");
   // fewer than a cube's six patches has no quad layout of a closed surface; more than one per
   // eight vertices cannot be resolved by the mesh (a tenth capped the default d = 3 at 0.9 V faces),
@@ -536,7 +544,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     Constrained_eigenproblem_options co;
     co.orientation_weight = w1;
     co.alignment_weight = align ? w2 : 0.;
-    co.frame_rotation = 0.25 * CGAL_PI;
+    co.frame_rotation = o.primal ? 0. : 0.25 * CGAL_PI;   // quasi-dual quads follow the π/4-rotated field
     co.orientation_weights = orientation_weights;
     if(align) co.alignment = feature_alignment(tm, lines, snp);
     co.node_vertices = in.nodes;
@@ -579,6 +587,12 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   t = Clock::now();
   out = extract_quad_soup(atlas, S, G);
   relax_quad_soup(out, atlas.complex(), G, 3);
+  if(o.primal)
+  {
+    R.patches = out.side_points.size();   // a primal cell per quasi-dual side
+    R.nodes += atlas.number_of_quads();   // the saddles are nodes too (of valence 4)
+    out = primal_quad_soup(out);
+  }
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();
   R.output_faces = out.quads.size();
@@ -675,6 +689,12 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
       for(std::size_t& v : q) v += offset;
       soup.quads.push_back(q);
     }
+    for(std::vector<std::size_t> line : quads.side_points)
+    {
+      for(std::size_t& v : line) v += offset;
+      soup.side_points.push_back(std::move(line));
+    }
+    for(std::size_t v : quads.node_point) soup.node_point.push_back(v + offset);
     add_component_report(R, P, area[c] > largest);
     largest = (std::max)(largest, area[c]);
   }
@@ -714,11 +734,17 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     a feature (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
 ///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
 ///     field (eq. 16); default: none.\cgalParamNEnd
-///   \cgalParamNBegin{use_quasi_dual_complex} must be true (the default): the primal complex is
-///     not implemented.\cgalParamNEnd
+///   \cgalParamNBegin{use_quasi_dual_complex} true (the default): the layout's quads are the
+///     quasi-dual complex's (one per saddle, corners at the extrema, Huang et al. 2008 §3.5); false:
+///     the primal Morse–Smale cells (corners min, saddle, max, saddle; closed surfaces only, else
+///     `Invalid_input`).\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_point_map, vertex_index_map, face_index_map} as in CGAL; the points
 ///     are read as doubles.\cgalParamNEnd
 ///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
+///   \cgalParamNBegin{layout_polylines} an output iterator that receives the layout's lines on
+///     the output's points, each a `std::vector` of the output's point type: the quad sides of the
+///     quasi-dual complex, or the primal complex's arcs (saddle → extremum). Written on success only,
+///     after `qm`. Default: none.\cgalParamNEnd
 ///   \cgalParamNBegin{visitor} told when each stage starts and ends, asked whether to stop
 ///     (see Default_visitor.h; pass `std::ref(v)` to keep its state). Default: none.\cgalParamNEnd
 /// \cgalNamedParamsEnd
@@ -763,6 +789,19 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   Quad_soup soup;
   Quadrangulation_report R = internal::quadrangulate_components(in, o, snp, hooks, soup);
   quad_soup_to_mesh(soup, qm, np_out);
+  // the layout's lines (the complex's arcs), on the output's points
+  if constexpr(!parameters::is_default_parameter<NPin, internal_np::layout_polylines_t>::value)
+  {
+    typedef typename GetVertexPointMap<QuadMesh, NPout>::type Out_VPM;
+    typedef typename boost::property_traits<Out_VPM>::value_type Out_point;
+    auto out = get_parameter(np_in, internal_np::layout_polylines);
+    for(const std::vector<std::size_t>& line : soup.side_points)
+    {
+      std::vector<Out_point> polyline;
+      for(std::size_t v : line) polyline.emplace_back(soup.points[v][0], soup.points[v][1], soup.points[v][2]);
+      *out++ = std::move(polyline);
+    }
+  }
   R.output_vertices = num_vertices(qm);
   R.output_faces = num_faces(qm);
   R.seconds_total = internal::seconds_between(start, std::chrono::steady_clock::now());

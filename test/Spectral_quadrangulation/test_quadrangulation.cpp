@@ -33,6 +33,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <map>
 #include <random>
 #include <set>
@@ -888,6 +889,64 @@ BOOST_AUTO_TEST_CASE(default_call_on_a_sphere)
   BOOST_TEST(100 * Qm.inverted_quads <= Qm.quads);   // measured 2 of 2268; the goal is none
 }
 
+BOOST_AUTO_TEST_CASE(primal_complex_and_layout_lines)
+{
+  // the primal cells (min, saddle, max, saddle) of p × p quads, read off the quasi-dual grid of 2p:
+  // closed, χ kept, p² quads a cell, irregular vertices only at extrema; the layout lines end at nodes
+  const Mesh m = unit_sphere(4);
+  std::map<std::array<double, 3>, std::size_t> valence_at;
+  auto vertex_valences = [&](const Mesh& q) {
+    valence_at.clear();
+    for(auto v : q.vertices())
+    {
+      const auto& p = q.point(v);
+      valence_at[{p.x(), p.y(), p.z()}] = CGAL::halfedges_around_target(v, q).size();
+    }
+  };
+  for(const bool primal : {false, true})
+  {
+    Mesh q;
+    std::vector<std::vector<K::Point_3>> lines;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(
+      m, q, SQP::number_of_faces(1500).use_quasi_dual_complex(!primal).layout_polylines(std::back_inserter(lines)));
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 2);
+    BOOST_TEST(Qm.quads == 9 * R.patches);                    // d = 3: 9 quads a cell
+    BOOST_TEST(std::abs(double(Qm.quads) - 1500.) <= 0.15 * 1500.);
+    BOOST_TEST(100 * Qm.inverted_quads <= Qm.quads);
+    BOOST_TEST(Qm.hausdorff_relative < 0.02);
+    // a closed layout: every cell has 4 lines, each shared by 2 cells, of d + 1 output points
+    BOOST_TEST(lines.size() == 2 * R.patches);
+    vertex_valences(q);
+    std::size_t irregular_ends = 0, irregular_inside = 0;
+    for(const auto& l : lines)
+    {
+      BOOST_TEST(l.size() == 4u);
+      for(std::size_t i = 0; i < l.size(); ++i)
+      {
+        const auto it = valence_at.find({l[i].x(), l[i].y(), l[i].z()});
+        BOOST_TEST_REQUIRE((it != valence_at.end()));   // on an output vertex
+        if(it->second != 4) ++(i == 0 || i + 1 == l.size() ? irregular_ends : irregular_inside);
+      }
+    }
+    BOOST_TEST(irregular_inside == 0u);
+    BOOST_TEST(irregular_ends > 0u);   // the sphere needs irregular nodes
+    if(primal)   // an arc runs from a saddle, a regular vertex, to an extremum
+      for(const auto& l : lines)
+      {
+        const std::array<double, 3> saddle{l.front().x(), l.front().y(), l.front().z()};
+        BOOST_TEST(valence_at[saddle] == 4u);
+      }
+  }
+  // the primal complex needs a closed surface: a clear refusal, the mesh kept
+  Mesh dome = atlas::upper_hemisphere(3);
+  const std::size_t faces = dome.number_of_faces();
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(dome, SQP::use_quasi_dual_complex(false)), SQ::Invalid_input);
+  BOOST_TEST(dome.number_of_faces() == faces);
+}
+
 BOOST_AUTO_TEST_CASE(patches_on_a_torus_and_in_place)
 {
   Mesh m = torus(80, 40);
@@ -1106,7 +1165,6 @@ BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
   BOOST_TEST(R.constrained);
   BOOST_TEST(SQ::compute_quad_mesh_quality(q).closed);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::orientation_weight(-1.)), SQ::Invalid_input);
-  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::use_quasi_dual_complex(false)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::feature_angle(400.)), SQ::Invalid_input);
 }
 

@@ -31,6 +31,7 @@
 #include <numeric>
 #include <string>
 #include <map>
+#include <set>
 #include <vector>
 
 namespace CGAL {
@@ -45,6 +46,9 @@ struct Quad_soup
   std::vector<std::size_t> node_point;             // output point of each layout node (layout.nodes() order)
   /// Output points along each layout side, from its first corner to its last.
   std::vector<std::vector<std::size_t>> side_points;
+  /// For an atlas with an even subdivision: output points from each quad's centre to each of its
+  /// corners (the primal complex's arcs); empty otherwise.
+  std::vector<std::vector<std::size_t>> diagonal_points;
   /// Grid points found in no triangle (placed on the nearest one); 0 on a valid parameterization.
   std::size_t unlocated_samples = 0;
   double seconds = 0;
@@ -419,7 +423,7 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
 /// chart may reach past its quad's square (empty cells have none of their own): its points are
 /// named by walking from the quad's centre across the sides they lie beyond. Nodes, side points
 /// and interior points get one output point each, so the quad mesh is the atlas's layout
-/// subdivided d × d, conforming and closed by construction; `side_points` stays empty. Points
+/// subdivided d × d, conforming and closed by construction; `side_points` holds every quad side once. Points
 /// no triangle covers get the mean of their neighbours' positions; points on the soup's border
 /// go to the closest point of the input border.
 inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless_parameterization& uv,
@@ -594,6 +598,38 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
         S.quads.push_back({id[key(k, i, j)], id[key(k, i + 1, j)], id[key(k, i + 1, j + 1)], id[key(k, i, j + 1)]});
         S.quad_patch.push_back(k);
       }
+  // the layout's lines: every quad side once (a glued pair gives the same points, either way
+  // round), and for an even d the four half-diagonals centre → corner (the primal complex's arcs)
+  {
+    std::set<std::vector<std::size_t>> seen;
+    for(std::size_t k = 0; k < Q; ++k)
+      for(int j = 0; j < 4; ++j)
+      {
+        const auto c = atlas.corner_uv(j);
+        const auto dir = Chart_transition::rotate(j, {1., 0.});
+        std::vector<std::size_t> line;
+        for(int s = 0; s <= d; ++s) line.push_back(id[key(k, std::lround(c[0] + s * dir[0]), std::lround(c[1] + s * dir[1]))]);
+        std::vector<std::size_t> canonical = line;
+        if(canonical.back() < canonical.front() || (canonical.back() == canonical.front() && canonical.size() > 2 &&
+                                                     canonical[canonical.size() - 2] < canonical[1]))
+          std::reverse(canonical.begin(), canonical.end());
+        if(seen.insert(canonical).second) S.side_points.push_back(line);
+      }
+    if(d % 2 == 0)
+      for(std::size_t k = 0; k < Q; ++k)
+        for(int j = 0; j < 4; ++j)
+        {
+          const auto c = atlas.corner_uv(j);
+          std::vector<std::size_t> line;
+          for(int s = 0; s <= d / 2; ++s)
+          {
+            const long i = std::lround(0.5 * d + s * (c[0] - 0.5 * d) / (0.5 * d));
+            const long jj = std::lround(0.5 * d + s * (c[1] - 0.5 * d) / (0.5 * d));
+            line.push_back(id[key(k, i, jj)]);
+          }
+          S.diagonal_points.push_back(line);
+        }
+  }
   // points no triangle covered: the mean of their covered neighbours, never silent
   std::vector<unsigned char> located(next, 0);
   for(std::size_t g = 0; g < next; ++g) located[g] = std::isfinite(score[g]);
@@ -624,6 +660,89 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
   if(C.number_of_edges() > 0) internal::place_border_points(S, C, geometry);
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;
+}
+
+/// The primal complex's quads from the grid of a quasi-dual atlas with an even subdivision 2p.
+/// Why it works: the primal complex's arcs run from each saddle (a quasi-dual quad's centre) to
+/// its four extrema (the quad's corners), so its cells are the diamonds around the quasi-dual
+/// sides, and their p × p grid is the diagonal lattice of the 2p × 2p grid. The grid's points
+/// are coloured by the parity of i + j (consistent across charts: the transitions are rotations
+/// by quarter turns and even translations); the even points are the primal mesh's points and
+/// every odd point, met by four quads, becomes the quad of its four neighbours. On a closed
+/// surface that is conforming and closed like the quasi-dual grid; an odd point on the border
+/// would give a triangle, so a soup with a border is refused. The nodes keep their points, the
+/// layout lines become the half-diagonals (the primal arcs).
+inline Quad_soup primal_quad_soup(const Quad_soup& fine)
+{
+  const std::size_t none = std::numeric_limits<std::size_t>::max(), n = fine.points.size();
+  if(fine.diagonal_points.empty() && !fine.quads.empty())
+    internal::throw_invalid_input("the primal grid needs a quasi-dual atlas with an even subdivision");
+  std::vector<std::vector<std::size_t>> around(n);   // quads at each point
+  std::vector<std::vector<std::size_t>> next(n);     // the point after each point, per quad
+  for(std::size_t q = 0; q < fine.quads.size(); ++q)
+    for(int i = 0; i < 4; ++i) around[fine.quads[q][i]].push_back(q);
+  // two-colouring by the quad edges, seeded at the nodes (even)
+  std::vector<int> colour(n, -1);
+  std::vector<std::size_t> queue;
+  auto paint = [&](std::size_t v, int c) {
+    if(colour[v] == -1) { colour[v] = c; queue.push_back(v); }
+    else if(colour[v] != c) throw Quadrangulation_failure("the quasi-dual grid is not two-coloured: no primal grid");
+  };
+  for(std::size_t v : fine.node_point) paint(v, 0);
+  for(std::size_t seed = 0;; ++seed)
+  {
+    for(std::size_t head = 0; head < queue.size(); ++head)
+    {
+      const std::size_t v = queue[head];
+      for(std::size_t q : around[v])
+        for(int i = 0; i < 4; ++i)
+          if(fine.quads[q][i] == v)
+          {
+            paint(fine.quads[q][(i + 1) % 4], 1 - colour[v]);
+            paint(fine.quads[q][(i + 3) % 4], 1 - colour[v]);
+          }
+    }
+    while(seed < n && colour[seed] != -1) ++seed;
+    if(seed >= n) break;
+    paint(seed, 0);
+  }
+  Quad_soup P;
+  std::vector<std::size_t> id(n, none);
+  for(std::size_t v = 0; v < n; ++v)
+    if(colour[v] == 0) { id[v] = P.points.size(); P.points.push_back(fine.points[v]); }
+  for(std::size_t v = 0; v < n; ++v)
+  {
+    if(colour[v] != 1) continue;
+    // the quads (v, a, x, b) around v in counter-clockwise order: the next one starts at b
+    std::vector<std::pair<std::size_t, std::size_t>> ab;
+    for(std::size_t q : around[v])
+      for(int i = 0; i < 4; ++i)
+        if(fine.quads[q][i] == v) ab.emplace_back(fine.quads[q][(i + 1) % 4], fine.quads[q][(i + 3) % 4]);
+    if(ab.size() != 4)
+      throw Invalid_input("the primal grid needs a closed quad grid (a point of the grid is met by " +
+                          std::to_string(ab.size()) + " quads, not 4)");
+    std::array<std::size_t, 4> quad;
+    std::size_t a = ab[0].first;
+    for(int k = 0; k < 4; ++k)
+    {
+      auto it = std::find_if(ab.begin(), ab.end(), [&](const auto& e) { return e.first == a; });
+      if(it == ab.end()) throw Quadrangulation_failure("the quads around a grid point do not form a fan: no primal grid");
+      quad[k] = id[a];
+      a = it->second;
+    }
+    if(a != ab[0].first) throw Quadrangulation_failure("the quads around a grid point do not form a fan: no primal grid");
+    P.quads.push_back(quad);
+  }
+  for(std::size_t v : fine.node_point) P.node_point.push_back(id[v]);
+  for(const auto& line : fine.diagonal_points)
+  {
+    std::vector<std::size_t> mapped;
+    for(std::size_t v : line) mapped.push_back(id[v]);
+    P.side_points.push_back(mapped);
+  }
+  P.unlocated_samples = fine.unlocated_samples;
+  P.seconds = fine.seconds;
+  return P;
 }
 
 /// Relaxes an extracted soup on the input surface: `iterations` rounds in which every point

@@ -1,7 +1,7 @@
 #!/bin/sh
 # The quadrangulate tool's options do what they say (issue 7), checked on CGAL's knot1 with
 # files made here: exit statuses, the output file's counts against the --report JSON, and the
-# effect of --faces, --sizing, --direction, --features, --nodes, --primal, bad files and usage.
+# effect of --faces, --sizing, --direction, --features, --nodes, --primal, --complex, bad files and usage.
 # usage: test_quadrangulate_tool.sh TOOL MESH WORKDIR
 set -u
 tool=$1 mesh=$2 dir=$3
@@ -63,6 +63,23 @@ printf '0\n100\n' > nodes.txt
 s=$(status "$mesh" nodes.off --nodes nodes.txt --report nodes.json)
 check "$([ "$s" = 0 ] && [ "$(json nodes.json constrained)" = true ] && echo ok)" "--nodes FILE: constrained"
 
+# --complex: the layout's lines on the output's points (closed: 2 lines a cell); --primal changes the layout
+count_lines() { awk -v k="$2" '$1==k {n++} END {print n+0}' "$1"; }
+on_output() { awk 'FNR==NR { if(FNR>1 && NF==3) p[$1" "$2" "$3]=1; next } $1=="v" { n++; if(!(($2" "$3" "$4) in p)) bad++ } END { print n+0, bad+0 }' "$1" "$2"; }
+s=$(status "$mesh" complex.off --faces 1000 --complex complex.obj --report complex.json)
+P=$(grep -o '"layout":{[^}]*}' complex.json | grep -o '"patches":[0-9]*' | cut -d: -f2)
+set -- $(on_output complex.off complex.obj)
+check "$([ "$s" = 0 ] && [ "$(count_lines complex.obj l)" = $((2 * P)) ] && [ "$1" -gt 0 ] && [ "$2" = 0 ] && echo ok)" \
+  "--complex FILE.obj: $(count_lines complex.obj l) lines for $P patches, $2 of $1 points off the output's vertices"
+s=$(status "$mesh" complex.off --faces 1000 --complex complex.txt)
+check "$([ "$s" = 0 ] && [ "$(wc -l < complex.txt)" = $((2 * P)) ] && echo ok)" "--complex FILE (polylines text): one line per layout line"
+s=$(status "$mesh" primal.off --faces 1000 --primal --complex primal.obj --report primal.json)
+Pp=$(grep -o '"layout":{[^}]*}' primal.json | grep -o '"patches":[0-9]*' | cut -d: -f2)
+set -- $(off_counts primal.off); Fp=$2
+check "$([ "$s" = 0 ] && [ "$(all_quads primal.off)" = 0 ] && [ "$Fp" = $((9 * Pp)) ] && ! cmp -s primal.obj complex.obj && echo ok)" \
+  "--primal: $Pp cells of 9 quads ($Fp faces), layout lines differ from the quasi-dual's"
+check "$([ "$(count_lines primal.obj l)" = $((2 * Pp)) ] && echo ok)" "--primal --complex: 2 arcs a cell"
+
 # invalid input: exit 1 and no output file
 printf '1\n2\n' > short.txt
 s=$(status "$mesh" bad1.off --sizing short.txt)
@@ -70,8 +87,6 @@ check "$([ "$s" = 1 ] && [ ! -e bad1.off ] && echo ok)" "a sizing file of the wr
 printf '0 0\n' > not_an_edge.txt
 s=$(status "$mesh" bad2.off --features not_an_edge.txt)
 check "$([ "$s" = 1 ] && [ ! -e bad2.off ] && echo ok)" "a feature pair that is not an edge: exit 1 (got $s)"
-s=$(status "$mesh" bad3.off --primal)
-check "$([ "$s" = 1 ] && [ ! -e bad3.off ] && echo ok)" "--primal (not implemented): exit 1 (got $s)"
 s=$(status no_such_file.off bad4.off)
 check "$([ "$s" = 1 ] && [ ! -e bad4.off ] && echo ok)" "a missing input file: exit 1 (got $s)"
 s=$(status "$mesh" bad5.off --no-such-option)

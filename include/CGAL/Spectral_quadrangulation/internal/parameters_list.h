@@ -15,3 +15,4 @@ CGAL_SQ_NP(use_quasi_dual_complex_t,                use_quasi_dual_complex,     
 CGAL_SQ_NP(number_of_candidate_eigenfunctions_t,    number_of_candidate_eigenfunctions,    number_of_candidate_eigenfunctions)
 CGAL_SQ_NP(feature_angle_t,                         feature_angle,                         feature_angle)
 CGAL_SQ_NP(node_vertices_t,                         node_vertices,                         node_vertices)
+CGAL_SQ_NP(layout_polylines_t,                      layout_polylines,                      layout_polylines)
