@@ -79,6 +79,13 @@ add_subdirectory(examples/Spectral_quadrangulation)
 if(BUILD_TESTING AND TARGET Boost::unit_test_framework)
   add_subdirectory(test/Spectral_quadrangulation)
 endif()
+# the manual: doxygen must build it without a warning, with every figure it names
+find_program(SQ_DOXYGEN doxygen)
+if(BUILD_TESTING AND SQ_DOXYGEN)
+  add_test(NAME doc_doxygen COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/doc/Spectral_quadrangulation/check_doxygen.sh
+                                    ${CMAKE_CURRENT_BINARY_DIR}/doc)
+  set_tests_properties(doc_doxygen PROPERTIES LABELS "doc")
+endif()
 option(SQ_BUILD_BENCHMARKS "Build the benchmark/ programs" ON)
 if(SQ_BUILD_BENCHMARKS)
   add_subdirectory(benchmark/Spectral_quadrangulation)

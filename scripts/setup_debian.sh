@@ -13,6 +13,7 @@ PACKAGES=(
   libboost-dev libboost-test-dev libboost-graph-dev
   libgmp-dev libmpfr-dev
   libtbb-dev libopenmesh-dev        # optional: parallel loops, OpenMesh graph traits
+  doxygen                           # the manual (CTest entry doc_doxygen)
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

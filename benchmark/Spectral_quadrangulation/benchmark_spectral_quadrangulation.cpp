@@ -1,9 +1,14 @@
-// One JSON line per mesh: sizes, seconds for stage 1 (operators), for a band of 16 eigenpairs
-// near the eigenvalue predicted for P = n/25 patches, and for the Morse–Smale complex of the
-// band's eigenfunction nearest that eigenvalue (construction: classification, gradient,
-// separatrices; then cancellation at 1 % persistence with the cells and quasi-dual quads);
-// peak memory.
+// The benchmark harness (issue 7).
 // usage: benchmark_spectral_quadrangulation mesh1 [mesh2 ...]
+//          the whole pipeline (CGAL::spectral_quadrangulate with its defaults) on each mesh: one
+//          JSON line each with the keys of the tool's --report (write_report.h), the output's
+//          quality measured against the input
+//        benchmark_spectral_quadrangulation --scaling mesh levels
+//          the same on the mesh Loop-subdivided 0..levels times (one JSON line per level)
+//        benchmark_spectral_quadrangulation --stages mesh1 [mesh2 ...]
+//          stage 1 (operators), a band of 16 eigenpairs near the eigenvalue for P = n/25 patches,
+//          and the Morse–Smale complex of the band's eigenfunction nearest it (construction, then
+//          cancellation at 1 % persistence with the cells and quasi-dual quads); peak memory
 //        benchmark_spectral_quadrangulation --morse-smale mesh   (the stage's phases for fields
 //        of ~100, ~1000 and ~10000 saddles: eigenfunctions for P = 100, 1000, 10000 patches)
 //        benchmark_spectral_quadrangulation --quads mesh [P] [d]   (stages 5–6: of 8 candidate
@@ -32,6 +37,9 @@
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_layout.h>
+#include <CGAL/Spectral_quadrangulation/write_report.h>
+#include <CGAL/spectral_quadrangulation.h>
+#include <CGAL/subdivision_method_3.h>
 
 #include <sys/resource.h>
 
@@ -291,8 +299,54 @@ int main(int argc, char** argv)
               << ",\"peak_memory_mb\":" << peak_memory_mb() << "}" << std::endl;
     return 0;
   }
+  // the whole pipeline, with its defaults
+  auto pipeline = [](const Mesh& mesh, const std::string& file) {
+    Mesh quads;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(mesh, quads);
+    const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
+    SQ::write_report_JSON(std::cout, R, Q, file, "", peak_memory_mb());
+    std::cout.flush();
+  };
+  if(std::string(argv[1]) == "--scaling" && argc > 3)
+  {
+    Mesh mesh;
+    if(!CGAL::IO::read_polygon_mesh(argv[2], mesh)) return 1;
+    const int levels = std::atoi(argv[3]);
+    for(int level = 0; level <= levels; ++level)
+    {
+      if(level > 0) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(1));
+      try { pipeline(mesh, std::string(argv[2]) + "@loop" + std::to_string(level)); }
+      catch(const std::exception& e)
+      {
+        std::cout << "{\"mesh\":\"" << argv[2] << "\",\"level\":" << level << ",\"error\":\"" << e.what() << "\"}" << std::endl;
+        return 2;
+      }
+    }
+    return 0;
+  }
+  if(std::string(argv[1]) != "--stages")
+  {
+    int status = 0;
+    for(int a = 1; a < argc; ++a)
+    {
+      Mesh mesh;
+      if(!CGAL::IO::read_polygon_mesh(argv[a], mesh))
+      {
+        std::cout << "{\"mesh\":\"" << argv[a] << "\",\"error\":\"cannot read\"}" << std::endl;
+        status = 1;
+        continue;
+      }
+      try { pipeline(mesh, argv[a]); }
+      catch(const std::exception& e)
+      {
+        std::cout << "{\"mesh\":\"" << argv[a] << "\",\"error\":\"" << e.what() << "\"}" << std::endl;
+        status = 2;
+      }
+    }
+    return status;
+  }
   int status = 0;
-  for(int a = 1; a < argc; ++a)
+  for(int a = 2; a < argc; ++a)
   {
     const std::string file = argv[a];
     Mesh mesh;

@@ -18,6 +18,7 @@
 
 #include <CGAL/spectral_quadrangulation.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Spectral_quadrangulation/write_report.h>
 
 #include <sys/resource.h>
 
@@ -46,24 +47,6 @@ static double peak_memory_mb()
   rusage usage;
   getrusage(RUSAGE_SELF, &usage);
   return double(usage.ru_maxrss) / 1024.;   // kilobytes on Linux
-}
-
-// A string as the inside of a JSON string literal.
-static std::string json_escaped(const std::string& x)
-{
-  std::string y;
-  for(unsigned char c : x)
-  {
-    if(c == '"' || c == '\\') { y += '\\'; y += char(c); }
-    else if(c < 0x20)
-    {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      y += buf;
-    }
-    else y += char(c);
-  }
-  return y;
 }
 
 // One line per stage on stderr (nothing with --quiet).
@@ -272,33 +255,9 @@ int main(int argc, char** argv)
     }
     if(!report_file.empty())
     {
-      // one JSON object, keys as documented in issue 7 (scripts rely on them)
+      // one JSON object, keys as documented in write_report.h (scripts rely on them)
       std::ofstream out(report_file);
-      out.precision(10);
-      auto euler = [](const Mesh& m) {
-        return long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
-      };
-      out << "{\"input\":{\"file\":\"" << json_escaped(input) << "\",\"vertices\":" << mesh.number_of_vertices()
-          << ",\"faces\":" << mesh.number_of_faces() << ",\"euler\":" << euler(mesh) << ",\"components\":" << R.components << "},"
-          << "\"output\":{\"file\":\"" << json_escaped(output) << "\",\"vertices\":" << Q.vertices << ",\"faces\":" << Q.faces
-          << ",\"quads\":" << Q.quads << ",\"irregular_interior\":" << Q.irregular_interior
-          << ",\"irregular_boundary\":" << Q.irregular_boundary << ",\"euler\":" << Q.euler_characteristic
-          << ",\"closed\":" << (Q.closed ? "true" : "false") << ",\"manifold\":" << (Q.manifold ? "true" : "false")
-          << ",\"min_scaled_jacobian\":" << Q.scaled_jacobian_min << ",\"inverted_quads\":" << Q.inverted_quads
-          << ",\"angle_deviation_mean\":" << Q.angle_deviation_mean << ",\"angle_deviation_p95\":" << Q.angle_deviation_p95
-          << ",\"edge_length_cv\":" << Q.edge_length_cv << ",\"hausdorff_relative\":" << Q.hausdorff_relative
-          << ",\"mean_distance_relative\":" << Q.mean_distance_relative << "},"
-          << "\"layout\":{\"patches\":" << R.patches << ",\"target_patches\":" << R.target_patches << ",\"nodes\":" << R.nodes
-          << ",\"irregular_nodes\":" << R.irregular_nodes << ",\"subdivision\":" << R.subdivision
-          << ",\"eigenvalue\":" << R.eigenvalue << ",\"e_square\":" << R.e_square << ",\"candidates\":" << R.candidates
-          << ",\"valid_candidates\":" << R.valid_candidates << ",\"constrained\":" << (R.constrained ? "true" : "false")
-          << ",\"constrained_layout\":" << (R.constrained_layout ? "true" : "false") << ",\"iterations\":" << R.iterations
-          << ",\"feature_edges\":" << R.feature_edges << "},"
-          << "\"seconds\":{\"operators\":" << R.seconds_operators << ",\"direction_field\":" << R.seconds_direction_field
-          << ",\"eigenfunctions\":" << R.seconds_eigenfunctions << ",\"selection\":" << R.seconds_selection
-          << ",\"constrained\":" << R.seconds_constrained << ",\"parameterization\":" << R.seconds_parameterization
-          << ",\"extraction\":" << R.seconds_extraction << ",\"total\":" << R.seconds_total << "},"
-          << "\"peak_memory_mb\":" << peak_memory_mb() << "}\n";
+      SQ::write_report_JSON(out, R, Q, input, output, peak_memory_mb());
       if(!out)
       {
         std::cerr << "quadrangulate: cannot write " << report_file << "\n";

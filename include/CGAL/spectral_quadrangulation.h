@@ -415,6 +415,12 @@ struct Visitor_hooks
   std::function<bool()> should_stop;
 };
 
+// The visitor itself, whether the pack held it or a std::reference_wrapper to it.
+template <class V>
+V& unwrap_visitor(V& v) { return v; }
+template <class V>
+V& unwrap_visitor(std::reference_wrapper<V>& v) { return v.get(); }
+
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
 // patches goes to it.
 template <class SolverParameters>
@@ -776,11 +782,10 @@ Quadrangulation_report spectral_quadrangulate(const TriangleMesh& tm, QuadMesh& 
   const auto snp = parameters::sparse_linear_solver(choose_parameter<Linear_solver>(get_parameter(np_in, internal_np::sparse_linear_solver)))
                      .eigen_solver_traits(choose_parameter<Eigen_solver>(get_parameter(np_in, internal_np::eigen_solver_traits)));
 
-  Default_visitor default_visitor;
-  auto&& given_visitor = choose_parameter(parameters::get_parameter_reference(np_in, internal_np::visitor), default_visitor);
-  typedef std::remove_reference_t<decltype(given_visitor)> Given_visitor;
-  // one given by value is stored const in the pack: its copy is used (std::ref keeps the caller's)
-  std::conditional_t<std::is_const_v<Given_visitor>, std::remove_cv_t<Given_visitor>, Given_visitor&> visitor = given_visitor;
+  // a visitor given by value is copied (the pack holds it const); std::ref(v) keeps the caller's
+  typedef typename internal_np::Lookup_named_param_def<internal_np::visitor_t, NPin, Default_visitor>::type Visitor_parameter;
+  Visitor_parameter visitor_parameter = choose_parameter<Visitor_parameter>(get_parameter(np_in, internal_np::visitor));
+  auto& visitor = internal::unwrap_visitor(visitor_parameter);
   internal::Visitor_hooks hooks;
   hooks.started = [&](Quadrangulation_stage s) { visitor.stage_started(s); };
   hooks.finished = [&](Quadrangulation_stage s, double seconds) { visitor.stage_finished(s, seconds); };

@@ -7,7 +7,7 @@ set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/../../.." && pwd)
 build=${1:-$root/build}
-tool=$build/examples/Spectral_quadrangulation/quadrangulate
+tool=${SQ_TOOL:-$build/examples/Spectral_quadrangulation/quadrangulate}
 cgal=$build/data/meshes
 shared=$root/../shared/data
 py=/usr/bin/python3
@@ -18,7 +18,7 @@ render() { $py "$here/render.py" "$@"; }
 
 # the quasi-dual complex over the elephant and its quads (the default call)
 run "$cgal/elephant.off" "$work/elephant.off" --complex "$work/elephant.obj"
-render "$work/elephant.off" "$here/elephant_complex.png" --lines "$work/elephant.obj" --view -60 15
+render "$work/elephant.off" "$here/elephant_complex.png" --lines "$work/elephant.obj" --up 0 1 0 --view 200 15
 # the same size, primal cells (knot1): one figure each
 run "$cgal/knot1.off" "$work/knot_qd.off" --faces 2500 --complex "$work/knot_qd.obj"
 run "$cgal/knot1.off" "$work/knot_pr.off" --faces 2500 --primal --complex "$work/knot_pr.obj"
@@ -28,7 +28,7 @@ render "$work/knot_pr.off" "$here/knot_primal.png" --lines "$work/knot_pr.obj" -
 awk 'NR==1{next} NF>0 && v==0 {v=$1; next} seen<v && NF>0 {x[seen]=$1; if(seen==0||$1<lo)lo=$1; if(seen==0||$1>hi)hi=$1; seen++}
      END {for(i=0;i<v;i++) print (x[i] > 0.5*(lo+hi) ? 0.5 : 1.0)}' "$cgal/elephant.off" > "$work/sizing.txt"
 run "$cgal/elephant.off" "$work/elephant_sizing.off" --faces 4000 --sizing "$work/sizing.txt"
-render "$work/elephant_sizing.off" "$here/elephant_sizing.png" --view -60 15
+render "$work/elephant_sizing.off" "$here/elephant_sizing.png" --up 0 1 0 --view 0 10
 # feature alignment on fandisk: detected sharp edges (green) and the layout (red)
 run "$cgal/fandisk.off" "$work/fandisk.off" --faces 6000 --features 60 --complex "$work/fandisk.obj"
 $py "$here/sharp_edges.py" "$cgal/fandisk.off" 60 "$work/fandisk_sharp.obj"

@@ -97,9 +97,19 @@ def main():
     s = []
     s.append('#version 3.7;\nglobal_settings { assumed_gamma 1.0 ambient_light rgb 1 }\n')
     s.append('background { rgb <1,1,1> }\n')
+    # frame the mesh tightly: its extent across the view, 4 % margin
+    side = cross(up, eye_dir)
+    side = tuple(x / norm(side) for x in side)
+    upward = cross(eye_dir, side)
+    dot = lambda a, b: a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    xs, ys = [dot(p, side) for p in P], [dot(p, upward) for p in P]
+    height = 1.08 * max(max(ys) - min(ys), (max(xs) - min(xs)) * H / W)
+    mid_x, mid_y, mid_z = 0.5 * (max(xs) + min(xs)), 0.5 * (max(ys) + min(ys)), dot(centre, eye_dir)
+    centre = tuple(mid_x * side[c] + mid_y * upward[c] + mid_z * eye_dir[c] for c in range(3))
     eye = tuple(centre[c] + 3 * diag * eye_dir[c] for c in range(3))
-    s.append('camera { orthographic location %s look_at %s sky %s right -x*%.7g up y*%.7g }\n' % (
-        vec(eye), vec(centre), vec(up), 0.62 * diag * W / H, 0.62 * diag))
+    # look_at last: it turns the right, up and sky vectors given before it
+    s.append('camera { orthographic location %s right -x*%.7g up y*%.7g sky %s look_at %s }\n' % (
+        vec(eye), height * W / H, height, vec(upward), vec(centre)))
     for k, (d, w) in enumerate([((1, 1, 2), 0.9), ((-2, 1, 1), 0.45), ((0, -2, -1), 0.3)]):
         pos = tuple(centre[c] + 10 * diag * (eye_dir[c] + 0.6 * d[c]) for c in range(3))
         s.append('light_source { %s rgb %.3g shadowless }\n' % (vec(pos), w))

@@ -183,6 +183,10 @@ inline double spectral_residual(const Discrete_operators& ops, double lambda, co
 /// The field closest to the eigenspace of `lambda` whose Hessian follows the direction field of
 /// `ops` (its frames), symmetric about the feature lines and critical at the node vertices
 /// (Huang et al. 2008 eq. 13–16), from `start` (usually the selected eigenfunction).
+/// \param ops the operators, their frames along the direction field
+/// \param lambda the eigenvalue whose eigenspace the field stays close to
+/// \param start the first iterate
+/// \param o the weights, feature lines, node vertices and stopping rule
 /// \param np optional `sparse_linear_solver` (a model of `SparseLinearAlgebraWithFactorTraits_d`)
 /// \throws Invalid_input for a bad eigenvalue, start field, weight or vertex index;
 ///   Quadrangulation_failure when the factorization fails or the start field lies in the

@@ -74,6 +74,7 @@ inline void orient_frames(Discrete_operators& ops, const Eigen::VectorXd& angle)
 }
 
 /// Computes the automatic cross field of the triangle mesh `tm`.
+/// \param tm a triangle mesh, model of `FaceListGraph`
 /// \param np optional: `vertex_point_map`, `vertex_index_map`, `face_index_map`;
 ///   `edge_is_constrained_map` (edge → bool): feature edges, the field is held tangent to them;
 ///   `sparse_linear_solver`.

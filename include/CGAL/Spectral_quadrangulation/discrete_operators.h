@@ -538,6 +538,7 @@ Vertex_umbrellas point_umbrellas(const TriangleMesh& tm, const NamedParameters& 
 /// Computes stage 1 on a triangle mesh.
 ///
 /// \tparam TriangleMesh a model of `FaceListGraph` (pure triangle, manifold, possibly with border)
+/// \param tm the triangle mesh
 /// \param np optional named parameters among
 ///   - `vertex_point_map`, `vertex_index_map`, `face_index_map`: as usual in CGAL;
 ///   - `direction_map` (vertex → `Vector_3`): the u axis of each frame is this direction

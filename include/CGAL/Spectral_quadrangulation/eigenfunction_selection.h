@@ -193,8 +193,14 @@ Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen:
 /// metric where eigenfunctions localize); among those with a valid quasi-dual atlas whose count is within ±15 % of P, the
 /// lowest mean E_square + 4 × (relative miss in count), else the nearest in count. The saddle count grows like λ, so a band
 /// whose counts all miss is re-centred at λ·P/count (twice at most).
+/// \param tm the triangle mesh of `ops`
+/// \param ops its discrete operators
+/// \param patches the layout size wanted (quads of the quasi-dual complex)
+/// \param candidates the band's size
+/// \param subdivision d, for the atlases of the candidates
+/// \param normalize_amplitude build the complexes on f over its local amplitude (default true)
 /// \param np optional `eigen_solver_traits`, index maps.
-/// 	hrows Invalid_input for a non-positive size, fewer than 2 candidates or a subdivision < 1.
+/// \throws Invalid_input for a non-positive size, fewer than 2 candidates or a subdivision < 1.
 template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
 Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discrete_operators& ops, double patches,
                                              std::size_t candidates, int subdivision = 1,

@@ -406,8 +406,11 @@ std::size_t untangle(const Triangle_complex& C, const Triangle_halfedges& HE, co
 
 /// Computes the seamless parameterization of `layout` (valid, with its subdivision set).
 /// `geometry` comes from make_layout_geometry() on the same mesh and index maps.
-/// Named parameters: `sparse_linear_solver` (SPD solver traits).
+/// \param layout the quad layout
+/// \param geometry the mesh's points and edge lengths
+/// \param features vertices held on their layout side (feature lines)
 /// \param fix_border true: border vertices are fixed by arc length; false: they slide.
+/// \param np optional `sparse_linear_solver` (SPD solver traits)
 /// \throws Invalid_input if the layout is not valid or a feature constraint does not match it.
 template <class NamedParameters = parameters::Default_named_parameters>
 Seamless_parameterization compute_seamless_parameterization(const Quad_layout& layout, const Layout_geometry& geometry,
