@@ -40,5 +40,14 @@ if(BUILD_TESTING)
              COMMAND sh ${SQ_TOOL_TEST} $<TARGET_FILE:quadrangulate> ${CGAL_DATA_DIR}/meshes/knot1.off
                      ${CMAKE_CURRENT_BINARY_DIR}/quadrangulate_options)
     set_tests_properties(quadrangulate_options PROPERTIES LABELS "unit;tool" TIMEOUT 600)
+    # the default run on every mesh of the benchmark set here, its report checked against the file
+    set(SQ_BENCHMARK_SET_ARGS $<TARGET_FILE:quadrangulate> ${CGAL_DATA_DIR}/meshes)
+    if(SQ_SHARED_DATA_DIR)   # ../shared/data (top-level CMakeLists.txt)
+      list(APPEND SQ_BENCHMARK_SET_ARGS ${SQ_SHARED_DATA_DIR})
+    endif()
+    add_test(NAME quadrangulate_benchmark_set
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../../test/Spectral_quadrangulation/scripts/test_benchmark_set.sh
+                     ${SQ_BENCHMARK_SET_ARGS} ${CMAKE_CURRENT_BINARY_DIR}/benchmark_set)
+    set_tests_properties(quadrangulate_benchmark_set PROPERTIES LABELS "tool;shared_data" TIMEOUT 2400)
   endif()
 endif()

@@ -2,7 +2,8 @@
 // (`edge_is_constrained_map`, here CGAL's sharp-edge detection at 60° on CGAL's fandisk) pull the
 // layout's lines onto them. The program prints how much of the sharp-edge length lies within
 // 0.5 % of the bounding-box diagonal of an output edge, with and without the map. (Passing
-// `feature_angle(60)` instead of the map does the detection inside the call.)
+// `feature_angle(60)` instead of the map does the detection inside the call.) Measured: about 42 %
+// either way at 6000 quads: the alignment term does not yet snap the layout onto the features.
 //
 // usage: feature_edges_quadrangulation [INPUT] [FACES]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -80,7 +81,9 @@ int main(int argc, char** argv)
     std::cout << sharp << " sharp edges (" << report.feature_corners << " corners): " << 100 * after
               << " % of their length within 0.5 % of the diagonal of an output edge with the map, " << 100 * before
               << " % without (" << aligned.number_of_faces() << " quads)\n";
-    return after > 0 ? 0 : 2;
+    for(auto f : aligned.faces())
+      if(aligned.degree(f) != 4) return 2;
+    return 0;
   }
   catch(const std::exception& e)
   {

@@ -2,7 +2,8 @@
 // field, hence nodes of the layout (corners of its patches). On CGAL's elephant (by default) the
 // six vertices of extreme x, y and z are chosen; the program prints how far each is from the
 // nearest layout node (the ends of the `layout_polylines`), in output edge lengths, with and
-// without the constraint.
+// without the constraint. Measured: 1 to 6 edge lengths either way: the constrained field's
+// critical points move in the complex's simplification, so the constraint is weak for now.
 //
 // usage: node_constraints_quadrangulation [INPUT] [FACES]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -80,6 +81,8 @@ int main(int argc, char** argv)
       std::cout << "  vertex " << std::size_t(v) << ": nearest node at " << after << " edge lengths (" << before
                 << " without the constraint)\n";
     }
+    for(auto f : pinned.faces())
+      if(pinned.degree(f) != 4) return 2;
     return worst < std::numeric_limits<double>::infinity() ? 0 : 2;
   }
   catch(const std::exception& e)

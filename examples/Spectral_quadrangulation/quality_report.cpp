@@ -1,6 +1,6 @@
 // Reading the figures of a run: the Quadrangulation_report returned by the call (layout, chosen
 // eigenfunction, seconds per stage) and the Quad_mesh_quality of the output against the input
-// (irregular vertices, angles, scaled Jacobian, edge lengths, distance). Default: CGAL's bunny00.
+// (irregular vertices, angles, scaled Jacobian, edge lengths, distance). Default: CGAL's fandisk.
 //
 // usage: quality_report [INPUT] [FACES]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -21,7 +21,7 @@ namespace SQP = CGAL::Spectral_quadrangulation::parameters;
 
 int main(int argc, char** argv)
 {
-  const std::string input = argc > 1 ? argv[1] : CGAL::data_file_path("meshes/bunny00.off");
+  const std::string input = argc > 1 ? argv[1] : CGAL::data_file_path("meshes/fandisk.off");
   Mesh mesh, quads;
   if(!CGAL::IO::read_polygon_mesh(input, mesh))
   {
