@@ -124,6 +124,9 @@ class Morse_smale_complex
 {
 public:
   /// Builds the complex of `f` (one value per vertex, indexed by the vertex index map of `np`).
+  /// \cgalNamedParamsBegin
+  ///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+  /// \cgalNamedParamsEnd
   /// \throws Invalid_input if `f` has the wrong size or a non-finite value, or if the mesh is
   ///   empty, not pure triangle or non-manifold.
   template <class NamedParameters = parameters::Default_named_parameters>

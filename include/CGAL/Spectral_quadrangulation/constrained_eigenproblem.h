@@ -187,7 +187,11 @@ inline double spectral_residual(const Discrete_operators& ops, double lambda, co
 /// \param lambda the eigenvalue whose eigenspace the field stays close to
 /// \param start the first iterate
 /// \param o the weights, feature lines, node vertices and stopping rule
-/// \param np optional `sparse_linear_solver` (a model of `SparseLinearAlgebraWithFactorTraits_d`)
+/// \param np optional named parameters:
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
+///     default `Default_sparse_linear_solver`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_input for a bad eigenvalue, start field, weight or vertex index;
 ///   Quadrangulation_failure when the factorization fails or the start field lies in the
 ///   span the node constraints remove.

@@ -75,9 +75,15 @@ inline void orient_frames(Discrete_operators& ops, const Eigen::VectorXd& angle)
 
 /// Computes the automatic cross field of the triangle mesh `tm`.
 /// \param tm a triangle mesh, model of `FaceListGraph`
-/// \param np optional: `vertex_point_map`, `vertex_index_map`, `face_index_map`;
-///   `edge_is_constrained_map` (edge → bool): feature edges, the field is held tangent to them;
-///   `sparse_linear_solver`.
+/// \param np optional named parameters:
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges, the field is held
+///     tangent to them (the border always is); default: none.\cgalParamNEnd
+///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
+///     default `Default_sparse_linear_solver`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_input for a mesh the operators refuse.
 template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
 Direction_field compute_direction_field(const TriangleMesh& tm, const NamedParameters& np = parameters::default_values())
@@ -256,6 +262,10 @@ Direction_field compute_direction_field(const TriangleMesh& tm, const NamedParam
 
 /// The 3D unit vector of the field's direction ψ_i at each vertex (in the plane of the wedge it
 /// falls in), written to `vector_map` (vertex → a `Vector_3` of the mesh's kernel).
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class TriangleMesh, class VectorMap, class NamedParameters = parameters::Default_named_parameters>
 void direction_field_vectors(const TriangleMesh& tm, const Direction_field& F, VectorMap vector_map,
                              const NamedParameters& np = parameters::default_values())

@@ -539,14 +539,17 @@ Vertex_umbrellas point_umbrellas(const TriangleMesh& tm, const NamedParameters& 
 ///
 /// \tparam TriangleMesh a model of `FaceListGraph` (pure triangle, manifold, possibly with border)
 /// \param tm the triangle mesh
-/// \param np optional named parameters among
-///   - `vertex_point_map`, `vertex_index_map`, `face_index_map`: as usual in CGAL;
-///   - `direction_map` (vertex → `Vector_3`): the u axis of each frame is this direction
-///     projected into the tangent plane; default: the first edge of each vertex's ring;
-///   - `sizing_map` (vertex → FT > 0): relative target edge length h; D is scaled by (1/h)²;
-///     default 1;
-///   - `edge_length_map` (edge → FT > 0): an intrinsic metric used instead of the point
-///     distances (for K, D and the frames; the points still project `direction_map`).
+/// \param np optional named parameters:
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+///   \cgalParamNBegin{direction_map} vertex → `Vector_3`: the u axis of each frame is this
+///     direction projected into the tangent plane; default: the first edge of each vertex's ring.\cgalParamNEnd
+///   \cgalParamNBegin{sizing_map} vertex → FT > 0: relative target edge length h; D is scaled by
+///     (1/h)²; default 1.\cgalParamNEnd
+///   \cgalParamNBegin{edge_length_map} edge → FT > 0: an intrinsic metric used instead of the
+///     point distances (for K, D and the frames; the points still project `direction_map`).\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_input for an empty, non-triangle or non-manifold mesh, an isolated vertex,
 ///   a non-finite coordinate, a face of zero area or a non-positive size; the mesh is untouched.
 template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>

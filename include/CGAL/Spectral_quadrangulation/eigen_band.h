@@ -190,8 +190,10 @@ Eigen_band eigenpairs_in_interval(const Eigen::SparseMatrix<double>& A, const Ei
 }
 
 /// The `k` eigenpairs of the operators' K φ = μ D φ nearest `sigma`.
-/// Named parameter: `eigen_solver_traits` (a model of SpectralEigenSolverTraits; default
-/// `Default_eigen_solver_traits`).
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{eigen_solver_traits} a model of `SpectralEigenSolverTraits`; default
+///     `Default_eigen_solver_traits`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class NamedParameters = parameters::Default_named_parameters>
 Eigen_band compute_eigen_band(const Discrete_operators& ops, std::size_t k, double sigma,
                               const NamedParameters& np = parameters::default_values())
@@ -202,7 +204,11 @@ Eigen_band compute_eigen_band(const Discrete_operators& ops, std::size_t k, doub
   return eigenpairs_near(ops.K, ops.mass_matrix(), k, sigma, es);
 }
 
-/// Every eigenpair of the operators' K φ = μ D φ with `lo <= μ < hi` (same named parameter).
+/// Every eigenpair of the operators' K φ = μ D φ with `lo <= μ < hi`.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{eigen_solver_traits} a model of `SpectralEigenSolverTraits`; default
+///     `Default_eigen_solver_traits`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class NamedParameters = parameters::Default_named_parameters>
 Eigen_band compute_eigenpairs_in_interval(const Discrete_operators& ops, double lo, double hi,
                                           const NamedParameters& np = parameters::default_values(),

@@ -199,7 +199,14 @@ Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen:
 /// \param candidates the band's size
 /// \param subdivision d, for the atlases of the candidates
 /// \param normalize_amplitude build the complexes on f over its local amplitude (default true)
-/// \param np optional `eigen_solver_traits`, index maps.
+/// \param np optional named parameters:
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{eigen_solver_traits} a model of `SpectralEigenSolverTraits`; default
+///     `Default_eigen_solver_traits`.\cgalParamNEnd
+///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`
+///     (the amplitude normalisation); default `Default_sparse_linear_solver`.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_input for a non-positive size, fewer than 2 candidates or a subdivision < 1.
 template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
 Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discrete_operators& ops, double patches,

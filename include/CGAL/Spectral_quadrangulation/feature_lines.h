@@ -40,6 +40,10 @@ struct Feature_lines
 };
 
 /// Chains the edges marked by `ecm` (edge → bool), and every border edge, into polylines.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class TriangleMesh, class EdgeIsConstrainedMap, class NamedParameters = parameters::Default_named_parameters>
 Feature_lines chain_feature_lines(const TriangleMesh& tm, const EdgeIsConstrainedMap& ecm,
                                   const NamedParameters& np = parameters::default_values())
@@ -105,6 +109,10 @@ Feature_lines chain_feature_lines(const TriangleMesh& tm, const EdgeIsConstraine
 /// Marks as features the edges whose dihedral angle exceeds `angle_in_degrees` (CGAL's
 /// `Polygon_mesh_processing::detect_sharp_edges`; border edges are always marked) in `ecm`
 /// (a read-write edge → bool map), and chains them.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class TriangleMesh, class EdgeIsConstrainedMap, class NamedParameters = parameters::Default_named_parameters>
 Feature_lines detect_feature_lines(const TriangleMesh& tm, double angle_in_degrees, EdgeIsConstrainedMap ecm,
                                    const NamedParameters& np = parameters::default_values())
@@ -123,6 +131,10 @@ Feature_lines detect_feature_lines(const TriangleMesh& tm, double angle_in_degre
 /// The alignment rows' input: every feature vertex of degree 2 with the tangent of its line (the
 /// mean of its two feature edges' directions, as lines) in its scaled polar map. Corners get no
 /// row (their tangent is not defined; node constraints are the tool for them).
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
 Feature_alignment feature_alignment(const TriangleMesh& tm, const Feature_lines& L,
                                     const NamedParameters& np = parameters::default_values())

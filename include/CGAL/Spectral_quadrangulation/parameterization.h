@@ -61,7 +61,13 @@ struct Layout_geometry
 };
 
 /// Reads corner cotangents, edge lengths and points through the same index maps the layout's
-/// complex was built with (`vertex_point_map`, or `edge_length_map` for an intrinsic metric).
+/// complex was built with.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+///   \cgalParamNBegin{edge_length_map} edge → FT > 0: an intrinsic metric instead of the point
+///     distances.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
 Layout_geometry make_layout_geometry(const TriangleMesh& tm, const NamedParameters& np = parameters::default_values())
 {
@@ -410,7 +416,11 @@ std::size_t untangle(const Triangle_complex& C, const Triangle_halfedges& HE, co
 /// \param geometry the mesh's points and edge lengths
 /// \param features vertices held on their layout side (feature lines)
 /// \param fix_border true: border vertices are fixed by arc length; false: they slide.
-/// \param np optional `sparse_linear_solver` (SPD solver traits)
+/// \param np optional named parameters:
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
+///     default `Default_sparse_linear_solver`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_input if the layout is not valid or a feature constraint does not match it.
 template <class NamedParameters = parameters::Default_named_parameters>
 Seamless_parameterization compute_seamless_parameterization(const Quad_layout& layout, const Layout_geometry& geometry,
@@ -683,6 +693,10 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
 /// the neighbours of a node still folded at are first put on the node's cone map (see
 /// internal::place_node_rings): where separatrices merge before their extremum the harmonic map
 /// may wind around the node once too few times, which no local move repairs.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
+///     default `Default_sparse_linear_solver`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Invalid_input if the atlas is not valid.
 /// \throws Quadrangulation_failure if the transitions do not close up around a vertex that is
 ///   not a node (an inconsistent atlas).

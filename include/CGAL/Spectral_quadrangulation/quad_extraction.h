@@ -855,6 +855,9 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
 }
 
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the output's points; default: its `vertex_point` map.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \throws Quadrangulation_failure if the soup is not a valid polygon mesh.
 template <class PolygonMesh, class NamedParameters = parameters::Default_named_parameters>
 void quad_soup_to_mesh(const Quad_soup& soup, PolygonMesh& out, const NamedParameters& np = parameters::default_values())

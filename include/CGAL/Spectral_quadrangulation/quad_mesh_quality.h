@@ -124,7 +124,10 @@ inline std::pair<double, double> one_sided_distance(const Distance_mesh& from, c
 } // namespace internal
 
 /// Computes the quality figures of `pm` (any `FaceListGraph`, any face degrees).
-/// Named parameters: `vertex_point_map`, `vertex_index_map`.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class PolygonMesh, class NamedParameters = parameters::Default_named_parameters>
 Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
                                             const NamedParameters& np = parameters::default_values())
@@ -248,6 +251,10 @@ Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
 /// The quality figures of `pm` (as compute_quad_mesh_quality()) and its two-sided Hausdorff and
 /// mean distances to the polygon mesh `reference` (sampled on both, deterministic), relative
 /// to the reference's bounding-box diagonal. `np` applies to `pm`; `reference` uses its points.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points of `pm`; default: its `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
 template <class PolygonMesh, class ReferenceMesh, class NamedParameters = parameters::Default_named_parameters>
 Quad_mesh_quality compute_quad_mesh_quality_with_reference(const PolygonMesh& pm, const ReferenceMesh& reference,
                                                            const NamedParameters& np = parameters::default_values())
