@@ -248,9 +248,10 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
     t = Clock::now();
     double nearest_count = 0, nearest_off = std::numeric_limits<double>::infinity();
     const Eigen::MatrixXd fields = normalize_amplitude ? internal::amplitude_normalized(ops, band.vectors, sigma, np) : band.vectors;
-    // candidates are scored independently (in parallel with TBB), then chosen in band order
+    // candidates are scored independently (in parallel with TBB), then chosen in band order;
+    // the atlases are not kept (eight of them were most of the memory), the chosen one is built
+    // again from the same field: the same complex and atlas, deterministically
     std::vector<Candidate_score> scores(band.size());
-    std::vector<std::optional<Quasi_dual_atlas>> atlases(band.size());
     auto score = [&](std::size_t c) {
       Candidate_score& C = scores[c];
       C.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
@@ -265,13 +266,13 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
       C.e_square = square_score(ops, band.vectors.col(static_cast<Eigen::Index>(c)), extrema).mean;
       for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m) C.border_nodes += atlas.node(m).on_border;
-      atlases[c] = std::move(atlas);
     };
 #ifdef CGAL_LINKED_WITH_TBB
     tbb::parallel_for(std::size_t(0), band.size(), score);
 #else
     for(std::size_t c = 0; c < band.size(); ++c) score(c);
 #endif
+    std::size_t chosen_here = band.size();
     for(std::size_t c = 0; c < band.size(); ++c)
     {
       const Candidate_score& C = scores[c];
@@ -291,11 +292,14 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
           S.eigenvalue = C.eigenvalue;
           S.e_square = C.e_square;
           S.within_tolerance = off <= 0.15;
-          S.atlas = std::move(atlases[c]);
+          chosen_here = c;
         }
       }
       S.candidates.push_back(C);
     }
+    if(chosen_here < band.size())
+      S.atlas.emplace(internal::simplified_complex(tm, fields.col(static_cast<Eigen::Index>(chosen_here)), target, np),
+                      subdivision);
     S.seconds_scoring += std::chrono::duration<double>(Clock::now() - t).count();
     if(best_score < 1e6 || !(nearest_count > 0)) break;
     sigma *= patches / nearest_count;
