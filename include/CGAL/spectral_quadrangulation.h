@@ -44,6 +44,8 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
+#include <map>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -338,6 +340,91 @@ inline void restrict_canonical_input(const Canonical_input& in, const std::vecto
     if(renumber[v] != none) out.nodes.push_back(renumber[v]);
 }
 
+// `in` with every triangle cut into four at its edge midpoints (the same surface, four times the
+// faces), renumbered along the Morton curve like any canonical input. Per-vertex values at a
+// midpoint are the mean of the edge's ends; a feature edge gives two feature halves; nodes and
+// face numbers (for messages) are the parents'.
+inline void subdivide_canonical_input(const Canonical_input& in, Canonical_input& out)
+{
+  typedef Canonical_input::Vertex Vertex;
+  auto vertex = [](std::size_t i) { return Vertex(Canonical_mesh::size_type(i)); };
+  const std::size_t n = in.mesh.number_of_vertices();
+  std::map<std::pair<std::size_t, std::size_t>, std::size_t> midpoint;   // edge (a < b) → new vertex
+  std::vector<Canonical_kernel::Point_3> points;
+  std::vector<std::array<std::size_t, 2>> parents;   // of every new point (a == b: an old vertex)
+  for(std::size_t v = 0; v < n; ++v)
+  {
+    points.push_back(in.mesh.point(vertex(v)));
+    parents.push_back({v, v});
+  }
+  auto middle = [&](std::size_t a, std::size_t b) {
+    const auto key = std::make_pair((std::min)(a, b), (std::max)(a, b));
+    auto it = midpoint.find(key);
+    if(it != midpoint.end()) return it->second;
+    midpoint.emplace(key, points.size());
+    points.push_back(CGAL::midpoint(in.mesh.point(vertex(key.first)), in.mesh.point(vertex(key.second))));
+    parents.push_back({key.first, key.second});
+    return points.size() - 1;
+  };
+  std::vector<std::array<std::size_t, 4>> triangles;   // before renumbering, with the parent face
+  for(auto f : in.mesh.faces())
+  {
+    const std::array<std::size_t, 3> t = in.triangle(f);
+    const std::size_t ab = middle(t[0], t[1]), bc = middle(t[1], t[2]), ca = middle(t[2], t[0]);
+    for(const std::array<std::size_t, 3>& u : {std::array<std::size_t, 3>{t[0], ab, ca}, std::array<std::size_t, 3>{ab, t[1], bc},
+                                               std::array<std::size_t, 3>{ca, bc, t[2]}, std::array<std::size_t, 3>{ab, bc, ca}})
+      triangles.push_back({u[0], u[1], u[2], std::size_t(f)});
+  }
+  const std::vector<std::size_t> rank = morton_ranks(points);
+  std::vector<std::size_t> old_of(points.size());
+  for(std::size_t i = 0; i < points.size(); ++i) old_of[rank[i]] = i;
+  for(std::size_t r = 0; r < points.size(); ++r)
+  {
+    const std::array<std::size_t, 2> p = parents[old_of[r]];
+    const Vertex w = out.mesh.add_vertex(points[old_of[r]]);
+    out.sizing[w] = 0.5 * (in.sizing[vertex(p[0])] + in.sizing[vertex(p[1])]);
+    out.direction[w] = 0.5 * (in.direction[vertex(p[0])] + in.direction[vertex(p[1])]);
+    if(!in.direction_weight.empty()) out.direction_weight.push_back(0.5 * (in.direction_weight[p[0]] + in.direction_weight[p[1]]));
+  }
+  for(auto& t : triangles)
+  {
+    for(int k = 0; k < 3; ++k) t[k] = rank[t[k]];
+    std::rotate(t.begin(), std::min_element(t.begin(), t.begin() + 3), t.begin() + 3);
+  }
+  std::sort(triangles.begin(), triangles.end());
+  for(const auto& t : triangles) out.add_triangle({t[0], t[1], t[2]}, t[3]);
+  out.has_direction = in.has_direction;
+  out.has_features = in.has_features;
+  for(auto e : in.mesh.edges())
+  {
+    if(!in.feature[e]) continue;
+    const std::size_t a = std::size_t(in.mesh.source(in.mesh.halfedge(e))), b = std::size_t(in.mesh.target(in.mesh.halfedge(e)));
+    const std::size_t m = rank[midpoint.at(std::make_pair((std::min)(a, b), (std::max)(a, b)))];
+    for(std::size_t end : {rank[a], rank[b]})
+    {
+      const auto h = halfedge(vertex(end), vertex(m), out.mesh);
+      if(h.second) out.feature[edge(h.first, out.mesh)] = true;
+    }
+  }
+  for(std::size_t v : in.nodes) out.nodes.push_back(rank[v]);
+}
+
+// A component with fewer than `minimum` vertices is cut into four until it has as many (a
+// 12-vertex icosahedron had no valid layout; its 42-vertex refinement has a cube): `in` itself,
+// or the refinement, held by `holder`.
+inline const Canonical_input& refined_enough(const Canonical_input& in, std::size_t minimum,
+                                             std::vector<std::unique_ptr<Canonical_input>>& holder)
+{
+  const Canonical_input* current = &in;
+  while(current->mesh.number_of_vertices() < minimum && current->mesh.number_of_faces() > 0)
+  {
+    holder.push_back(std::make_unique<Canonical_input>());
+    subdivide_canonical_input(*current, *holder.back());
+    current = holder.back().get();
+  }
+  return *current;
+}
+
 // The scalar parameters, read once from the caller's pack.
 struct Run_options
 {
@@ -458,10 +545,13 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   Discrete_operators ops = in.has_direction
                              ? Spectral_quadrangulation::compute_discrete_operators(tm, parameters::combine(sizing, parameters::direction_map(in.direction)))
                              : Spectral_quadrangulation::compute_discrete_operators(tm, sizing);
-  if(num_vertices(tm) < 2 * o.candidates + 2)
-    throw_invalid_input("the mesh has " + std::to_string(num_vertices(tm)) + " vertices: too few for a band of " +
-                        std::to_string(o.candidates) + " eigenfunctions (at least " + std::to_string(2 * o.candidates + 2) +
-                        " are needed)");
+  // a component too small for the band asked (the Lanczos basis needs 2k + 2 vertices) gets a
+  // smaller band; below 2 candidates (fewer than 6 vertices) it has no layout
+  const std::size_t vertices_here = static_cast<std::size_t>(num_vertices(tm));
+  const std::size_t candidates = (std::min)(o.candidates, (vertices_here - (std::min)(vertices_here, std::size_t(2))) / 2);
+  if(candidates < 2)
+    throw_invalid_input("the mesh has " + std::to_string(num_vertices(tm)) +
+                        " vertices: too few for a quad layout (at least 6 are needed)");
   double patches;
   // in quasi-dual quads of the subdivision asked; a primal cell is half of one (2 per quad)
   if(o.size == Run_options::patches) patches = share * o.size_value;
@@ -527,7 +617,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     orientation_weights = Eigen::Map<const Eigen::VectorXd>(in.direction_weight.data(), Eigen::Index(in.direction_weight.size()));
 
   begin_stage(Quadrangulation_stage::eigenfunction_selection);
-  Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, o.candidates, d, snp);
+  Eigenfunction_selection selection = select_eigenfunction(tm, ops, patches, candidates, d, snp);
   R.candidates = selection.candidates.size();
   for(const Candidate_score& c : selection.candidates) R.valid_candidates += c.valid;
   R.seconds_eigenfunctions = selection.seconds_eigenfunctions;
@@ -658,7 +748,16 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
                        : Polygon_mesh_processing::connected_components(
                            in.mesh, CGAL::make_property_map(component),
                            CGAL::parameters::face_index_map(get(boost::face_index, in.mesh)));
-  if(count == 1) return quadrangulate_component(in, o, snp, visitor, 1., soup);
+  // a component this small is refined first (its smallest layout needs the resolution)
+  const std::size_t minimum_vertices = 40;
+  std::vector<std::unique_ptr<Canonical_input>> refinements;
+  if(count == 1)
+  {
+    Quadrangulation_report R = quadrangulate_component(refined_enough(in, minimum_vertices, refinements), o, snp, visitor, 1., soup);
+    R.input_vertices = num_vertices(in.mesh);   // the caller's, not the refinement's
+    R.input_faces = num_faces(in.mesh);
+    return R;
+  }
 
   std::vector<double> area(count, 0.);
   std::vector<std::size_t> faces_in(count, 0);
@@ -684,7 +783,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
     const std::string which = "component " + std::to_string(c) + " (" + std::to_string(faces_in[c]) + " faces): ";
     try
     {
-      P = quadrangulate_component(part, o, snp, visitor, area[c] / total, quads);
+      P = quadrangulate_component(refined_enough(part, minimum_vertices, refinements), o, snp, visitor, area[c] / total, quads);
     }
     catch(const Invalid_input& e) { throw Invalid_input(which + e.what()); }
     catch(const Quadrangulation_failure& e) { throw Quadrangulation_failure(which + e.what()); }
@@ -713,7 +812,9 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 
 /// Quadrangulates the triangle mesh `tm` (closed or with border) into `qm` (a model of
 /// `MutableFaceGraph`, cleared first; written only when the whole result is valid). Each
-/// connected component is quadrangulated on its own, the requested size shared by area.
+/// connected component is quadrangulated on its own, the requested size shared by area; a
+/// component of fewer than 40 vertices is first cut into four (at its edge midpoints: the same
+/// surface) until it has them, so that its smallest layout can be resolved.
 /// The result depends only on the triangles and the maps, in the numbering of the index maps:
 /// the same mesh as a `Surface_mesh`, a `Polyhedron_3` or an OpenMesh gives the same output.
 ///

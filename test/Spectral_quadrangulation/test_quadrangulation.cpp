@@ -1225,6 +1225,46 @@ BOOST_AUTO_TEST_CASE(several_components_one_by_one)
   BOOST_TEST(both.number_of_faces() == q.number_of_faces());
 }
 
+BOOST_AUTO_TEST_CASE(tiny_components_are_refined_first)
+{
+  // a component with too few vertices for a layout (an icosahedron, an octahedron: no candidate
+  // had a valid atlas) is cut into four until it has 40: the same surface, quadrangulated
+  for(const bool octahedron : {false, true})
+  {
+    const Mesh little = unit_sphere(0, octahedron);
+    Mesh alone;
+    const SQ::Quadrangulation_report R1 = CGAL::spectral_quadrangulate(little, alone);
+    const auto Q1 = SQ::compute_quad_mesh_quality(alone);
+    BOOST_TEST(Q1.faces == Q1.quads);
+    BOOST_TEST(Q1.closed);
+    BOOST_TEST(Q1.euler_characteristic == 2);
+    BOOST_TEST(R1.input_vertices == little.number_of_vertices());   // the caller's mesh, not the refinement
+    // beside a large sphere
+    Mesh both = unit_sphere(4), q;
+    Mesh moved = little;
+    for(auto v : moved.vertices()) moved.point(v) = moved.point(v) + K::Vector_3(3, 0, 0);
+    CGAL::copy_face_graph(moved, both);
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(both, q);
+    BOOST_TEST(R.components == 2u);
+    const auto Qm = SQ::compute_quad_mesh_quality(q);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 4);
+    // the small one's quads lie on its faces: between the inscribed and the circumscribed sphere
+    const double inner = octahedron ? 1. / std::sqrt(3.) : 0.79;
+    std::size_t near = 0;
+    for(auto v : q.vertices())
+    {
+      const K::Vector_3 d = q.point(v) - Point(3, 0, 0);
+      if(d.squared_length() > 2.25) continue;   // the large sphere is 2 away
+      ++near;
+      BOOST_TEST(std::sqrt(d.squared_length()) >= inner - 1e-9);
+      BOOST_TEST(std::sqrt(d.squared_length()) <= 1. + 1e-9);
+    }
+    BOOST_TEST(near >= 8u);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(sizing_map_on_half_a_sphere)
 {
   // h = ½ on the upper half of a 10k-vertex sphere, the default call: quads of about half the
