@@ -4,7 +4,8 @@
 //          JSON line each with the keys of the tool's --report (write_report.h), the output's
 //          quality measured against the input
 //        benchmark_spectral_quadrangulation --scaling mesh levels
-//          the same on the mesh Loop-subdivided 0..levels times (one JSON line per level)
+//          the same on the mesh Loop-subdivided 0..levels times (one JSON line per level; the
+//          distance to the input is not measured there)
 //        benchmark_spectral_quadrangulation --stages mesh1 [mesh2 ...]
 //          stage 1 (operators), a band of 16 eigenpairs near the eigenvalue for P = n/25 patches,
 //          and the Morse–Smale complex of the band's eigenfunction nearest it (construction, then
@@ -300,10 +301,13 @@ int main(int argc, char** argv)
     return 0;
   }
   // the whole pipeline, with its defaults
-  auto pipeline = [](const Mesh& mesh, const std::string& file) {
+  // (the distance to the input samples 20 points a face on both meshes: at 400k vertices it took
+  // longer than the pipeline, so the scaling run leaves it out)
+  auto pipeline = [](const Mesh& mesh, const std::string& file, bool distance = true) {
     Mesh quads;
     const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(mesh, quads);
-    const SQ::Quad_mesh_quality Q = SQ::compute_quad_mesh_quality_with_reference(quads, mesh);
+    const SQ::Quad_mesh_quality Q =
+      distance ? SQ::compute_quad_mesh_quality_with_reference(quads, mesh) : SQ::compute_quad_mesh_quality(quads);
     SQ::write_report_JSON(std::cout, R, Q, file, "", peak_memory_mb());
     std::cout.flush();
   };
@@ -315,7 +319,7 @@ int main(int argc, char** argv)
     for(int level = 0; level <= levels; ++level)
     {
       if(level > 0) CGAL::Subdivision_method_3::Loop_subdivision(mesh, CGAL::parameters::number_of_iterations(1));
-      try { pipeline(mesh, std::string(argv[2]) + "@loop" + std::to_string(level)); }
+      try { pipeline(mesh, std::string(argv[2]) + "@loop" + std::to_string(level), false); }
       catch(const std::exception& e)
       {
         std::cout << "{\"mesh\":\"" << argv[2] << "\",\"level\":" << level << ",\"error\":\"" << e.what() << "\"}" << std::endl;
