@@ -156,6 +156,13 @@ struct Canonical_input
                      Vertex(Canonical_mesh::size_type(t[2]))) == Canonical_mesh::null_face())
       throw_invalid_input("face " + std::to_string(index) + " cannot be joined to the others (non-manifold or misoriented)");
   }
+
+  // marks the edge between vertices a and b, if there is one, as a feature
+  void mark_feature(std::size_t a, std::size_t b)
+  {
+    const auto h = halfedge(Vertex(Canonical_mesh::size_type(a)), Vertex(Canonical_mesh::size_type(b)), mesh);
+    if(h.second) feature[edge(h.first, mesh)] = true;
+  }
 };
 
 // The rank of each point along a Morton (Z-order) curve over the bounding box, 21 bits an axis;
@@ -332,9 +339,7 @@ inline void restrict_canonical_input(const Canonical_input& in, const std::vecto
     if(!in.feature[e]) continue;
     const std::size_t a = renumber[std::size_t(in.mesh.source(in.mesh.halfedge(e)))];
     const std::size_t b = renumber[std::size_t(in.mesh.target(in.mesh.halfedge(e)))];
-    if(a == none || b == none) continue;
-    const auto h = halfedge(vertex(a), vertex(b), out.mesh);
-    if(h.second) out.feature[edge(h.first, out.mesh)] = true;
+    if(a != none && b != none) out.mark_feature(a, b);
   }
   for(std::size_t v : in.nodes)
     if(renumber[v] != none) out.nodes.push_back(renumber[v]);
@@ -400,11 +405,8 @@ inline void subdivide_canonical_input(const Canonical_input& in, Canonical_input
     if(!in.feature[e]) continue;
     const std::size_t a = std::size_t(in.mesh.source(in.mesh.halfedge(e))), b = std::size_t(in.mesh.target(in.mesh.halfedge(e)));
     const std::size_t m = rank[midpoint.at(std::make_pair((std::min)(a, b), (std::max)(a, b)))];
-    for(std::size_t end : {rank[a], rank[b]})
-    {
-      const auto h = halfedge(vertex(end), vertex(m), out.mesh);
-      if(h.second) out.feature[edge(h.first, out.mesh)] = true;
-    }
+    out.mark_feature(rank[a], m);
+    out.mark_feature(rank[b], m);
   }
   for(std::size_t v : in.nodes) out.nodes.push_back(rank[v]);
 }

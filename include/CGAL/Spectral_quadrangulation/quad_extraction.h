@@ -678,7 +678,6 @@ inline Quad_soup primal_quad_soup(const Quad_soup& fine)
   if(fine.diagonal_points.empty() && !fine.quads.empty())
     internal::throw_invalid_input("the primal grid needs a quasi-dual atlas with an even subdivision");
   std::vector<std::vector<std::size_t>> around(n);   // quads at each point
-  std::vector<std::vector<std::size_t>> next(n);     // the point after each point, per quad
   for(std::size_t q = 0; q < fine.quads.size(); ++q)
     for(int i = 0; i < 4; ++i) around[fine.quads[q][i]].push_back(q);
   // two-colouring by the quad edges, seeded at the nodes (even)
