@@ -67,7 +67,7 @@ int main(int argc, char** argv)
   std::string report_file, complex_file;
   bool quiet = false;
   double faces = 0, patches = 0, w1 = 0, w2 = 1.0, feature_angle = -1;
-  int d = 3;
+  int d = 0;   // automatic
   double edge_length = 0;
   int threads = 0;
   bool primal = false;

@@ -433,6 +433,7 @@ struct Run_options
   enum Size { default_faces, faces, patches, edge_length } size = default_faces;
   double size_value = 0;
   int subdivision = 3;
+  bool automatic_subdivision = true;   // 3, raised when the mesh cannot resolve the patches asked
   std::size_t candidates = 8;
   double orientation_weight = 0, alignment_weight = 1;
   bool detect_features = false;
@@ -468,8 +469,10 @@ Run_options read_run_options(const NPin& np)
   }
   if(o.size != Run_options::default_faces && !(o.size_value > 0 && std::isfinite(o.size_value)))
     throw_invalid_input("the requested size must be positive and finite");
-  o.subdivision = choose_parameter(get_parameter(np, internal_np::subdivision), 3);
-  if(o.subdivision < 1) throw_invalid_input("the subdivision must be at least 1, not " + std::to_string(o.subdivision));
+  o.subdivision = choose_parameter(get_parameter(np, internal_np::subdivision), 0);
+  if(o.subdivision < 0) throw_invalid_input("the subdivision must be at least 1 (or 0: automatic), not " + std::to_string(o.subdivision));
+  o.automatic_subdivision = o.subdivision == 0;
+  if(o.automatic_subdivision) o.subdivision = 3;
   o.candidates = choose_parameter(get_parameter(np, internal_np::number_of_candidate_eigenfunctions), std::size_t(8));
   if(o.candidates < 2) throw_invalid_input("at least 2 candidate eigenfunctions are needed");
 
@@ -524,7 +527,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   R.input_faces = num_faces(tm);
   R.input_euler = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) + static_cast<long>(num_faces(tm));
   // the primal complex is read off the quasi-dual grid of twice the subdivision (primal_quad_soup)
-  const int d = o.primal ? 2 * o.subdivision : o.subdivision;
+  int d = o.primal ? 2 * o.subdivision : o.subdivision;
   const double w1 = o.orientation_weight, w2 = o.alignment_weight;
   R.subdivision = o.subdivision;
   if(o.primal)
@@ -583,7 +586,20 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     // length ratio is 0.42 at 700 patches, 0.84 at 790)
     if(resolution < 0.99) resolution *= 0.8;
   }
-  patches = (std::min)((std::max)(patches, 6.), (std::max)(6., 0.125 * resolution * double(num_vertices(tm))));
+  const double asked = (std::max)(patches, 6.);
+  const double most = (std::max)(6., 0.125 * resolution * double(num_vertices(tm)));
+  patches = (std::min)(asked, most);
+  // past that cap, an automatic subdivision grows so that the quads keep the size asked (elephant:
+  // 16000 faces asked gave 3222 at d = 3), up to 16 faces per input vertex
+  if(asked > most && o.automatic_subdivision && o.size != Run_options::patches)
+  {
+    const int base = o.subdivision;
+    const double faces = (std::min)(asked * double(base * base), 16. * double(num_vertices(tm)));
+    const int grown = (std::max)(base, static_cast<int>(std::lround(std::sqrt(faces / most))));
+    patches = (std::min)(most, faces / double(grown * grown));
+    R.subdivision = grown;
+    d = o.primal ? 2 * grown : grown;
+  }
   R.target_patches = patches;
 
   // feature lines: the user's edges, else CGAL's detection when `feature_angle` is given
@@ -684,7 +700,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
   out = extract_quad_soup(atlas, S, G);
-  relax_quad_soup(out, atlas.complex(), G, 3);
+  relax_quad_soup(out, atlas.complex(), G);
   if(o.primal)
   {
     R.patches = out.side_points.size();   // a primal cell per quasi-dual side
@@ -826,7 +842,9 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     `number_of_patches`, `target_edge_length` may be given.\cgalParamNEnd
 ///   \cgalParamNBegin{number_of_patches} layout patches wanted (output quads / d²).\cgalParamNEnd
 ///   \cgalParamNBegin{target_edge_length} output edge length wanted.\cgalParamNEnd
-///   \cgalParamNBegin{subdivision} d, quads per patch side; default 3.\cgalParamNEnd
+///   \cgalParamNBegin{subdivision} d, quads per patch side; default 0, automatic: 3, or more when
+///     the size asked needs more patches than the mesh resolves (one per eight vertices), so that
+///     the face count is kept, up to 16 faces per input vertex.\cgalParamNEnd
 ///   \cgalParamNBegin{number_of_candidate_eigenfunctions} eigenfunctions compared; default 8.\cgalParamNEnd
 ///   \cgalParamNBegin{sizing_map} vertex → relative edge length (> 0); default 1.\cgalParamNEnd
 ///   \cgalParamNBegin{direction_map} vertex → `Vector_3`: the quads' edges follow it (projected
@@ -860,7 +878,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 /// `np_out` may give the output's `vertex_point_map`.
 /// \throws Invalid_input for a mesh the checks refuse (empty, not triangle, non-manifold,
 ///   degenerate, non-finite; the element is named in the index maps' numbering), conflicting or
-///   non-positive sizes, a subdivision below 1, fewer than 2 candidates, an `edge_length_map`.
+///   non-positive sizes, a negative subdivision, fewer than 2 candidates, an `edge_length_map`.
 /// \throws Quadrangulation_cancelled when the visitor asked to stop; `qm` is then untouched.
 /// \throws Quadrangulation_failure when no candidate gives a valid layout, or the quads do not
 ///   form a polygon mesh. `qm` is then untouched.

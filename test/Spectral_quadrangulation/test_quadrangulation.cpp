@@ -803,6 +803,36 @@ BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
   }
 }
 
+BOOST_AUTO_TEST_CASE(relaxation_untangles_a_fold)
+{
+  // the 6 × 6 grid of the square (as above, d = 3) with an interior point pushed past its
+  // neighbour: its quads are inverted; the repair rounds alone (no full round) untangle them
+  const int N = 40;
+  const Mesh m = planar_grid(N, N, pi, pi);
+  MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
+  msc.remove_low_valence_extrema(3);
+  msc.separate_border_saddles();
+  const SQ::Quasi_dual_atlas A(msc, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  const SQ::Quad_soup grid = SQ::extract_quad_soup(A, SQ::compute_seamless_parameterization(A, G), G);
+  // the point nearest (π/3, π/3) moved by 1.6 grid steps in x: past the next point
+  std::size_t i = 0;
+  for(std::size_t k = 0; k < grid.points.size(); ++k)
+    if(std::hypot(grid.points[k][0] - pi / 3, grid.points[k][1] - pi / 3) < std::hypot(grid.points[i][0] - pi / 3, grid.points[i][1] - pi / 3)) i = k;
+  SQ::Quad_soup folded = grid;
+  folded.points[i][0] += 1.6 * pi / 6;
+  BOOST_TEST_REQUIRE(SQ::compute_quad_mesh_quality(quads_of(folded)).inverted_quads > 0u);
+  SQ::Quad_soup kept = folded;
+  SQ::relax_quad_soup(kept, A.complex(), G, 0, 0);
+  BOOST_TEST(SQ::compute_quad_mesh_quality(quads_of(kept)).inverted_quads > 0u);
+  SQ::relax_quad_soup(folded, A.complex(), G, 0, 17);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(folded), m);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+  BOOST_TEST(Qm.hausdorff_relative < 1e-9);   // still on the square
+}
+
 BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
 {
   // On a square and a hemisphere: wherever the atlas is valid the output is its d × d
@@ -887,6 +917,26 @@ BOOST_AUTO_TEST_CASE(default_call_on_a_sphere)
   BOOST_TEST(R.output_faces == Qm.quads);
   BOOST_TEST(Qm.hausdorff_relative < 0.02);
   BOOST_TEST(100 * Qm.inverted_quads <= Qm.quads);   // measured 2 of 2268; the goal is none
+}
+
+BOOST_AUTO_TEST_CASE(large_targets_grow_the_subdivision)
+{
+  // more faces than the mesh resolves patches at d = 3 (one per eight vertices): the automatic
+  // subdivision grows and the count is kept; a subdivision given is kept and the count is not
+  const Mesh m = unit_sphere(3);
+  const double asked = 4. * double(m.number_of_vertices());
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q, SQP::number_of_faces(asked));
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.euler_characteristic == 2);
+  BOOST_TEST(R.subdivision > 3);
+  BOOST_TEST(Qm.quads == R.patches * std::size_t(R.subdivision * R.subdivision));
+  BOOST_TEST(std::abs(double(Qm.quads) - asked) <= 0.15 * asked, Qm.quads << " quads for " << asked);
+  Mesh q3;
+  const SQ::Quadrangulation_report R3 = CGAL::spectral_quadrangulate(m, q3, SQP::number_of_faces(asked).subdivision(3));
+  BOOST_TEST(R3.subdivision == 3);
+  BOOST_TEST(double(R3.output_faces) < 0.5 * asked);
 }
 
 BOOST_AUTO_TEST_CASE(primal_complex_and_layout_lines)
@@ -1470,7 +1520,8 @@ BOOST_AUTO_TEST_CASE(bad_input_end_to_end)
     tetrahedron.add_face(a, b, c); tetrahedron.add_face(a, c, d); tetrahedron.add_face(a, d, b); tetrahedron.add_face(b, d, c);
   }
   documented_outcome(tetrahedron, "a tetrahedron", false);
-  // absurd targets: clamped to the smallest layout (6 patches) and to one patch per 8 vertices
+  // absurd targets: clamped to the smallest layout (6 patches) and to one patch per 8 vertices,
+  // with an automatic subdivision grown to at most 16 faces per input vertex
   const Mesh ball = unit_sphere(3);
   for(double faces : {1., 1e9})
   {
@@ -1480,7 +1531,7 @@ BOOST_AUTO_TEST_CASE(bad_input_end_to_end)
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.closed);
     BOOST_TEST(Qm.euler_characteristic == 2);
-    if(faces > 1) BOOST_TEST(double(Qm.quads) <= 2. * double(ball.number_of_vertices()));
+    if(faces > 1) BOOST_TEST(double(Qm.quads) <= 1.15 * 16. * double(ball.number_of_vertices()));
     else BOOST_TEST(Qm.quads <= 6u * 9u * 2u);
   }
 }
@@ -1504,7 +1555,7 @@ BOOST_AUTO_TEST_CASE(bad_input_is_refused_and_the_mesh_kept)
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(two, q, SQP::sizing_map(size)), SQ::Invalid_input);
   const Mesh ball = unit_sphere(3);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_patches(20).number_of_faces(100)), SQ::Invalid_input);
-  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::subdivision(0)), SQ::Invalid_input);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::subdivision(-1)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_faces(-5.)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::number_of_candidate_eigenfunctions(std::size_t(1))), SQ::Invalid_input);
   BOOST_TEST(q.number_of_faces() == 0u);   // nothing written by the failed calls

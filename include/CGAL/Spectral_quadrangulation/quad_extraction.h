@@ -17,6 +17,7 @@
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -750,12 +751,15 @@ inline Quad_soup primal_quad_soup(const Quad_soup& fine)
 /// that lowers the smallest scaled Jacobian of its quads below min(its value, ½). Why:
 /// the grid of a fold-free parameterization can still give a quad with a reflex corner where
 /// the map is strongly sheared, mostly at the nodes; relaxing evens the quads out. The
-/// connectivity is untouched; the points stay on the input surface, those on the soup's border
-/// where they are.
+/// connectivity is untouched; the points stay on the input surface. A point on the soup's border
+/// whose quads are poor (smallest scaled Jacobian under ½) slides half-way to its two border
+/// neighbours' mean, back onto the input border, when that improves them; the soup border's
+/// corners (turns over 30°) stay. Then, while a quad is inverted, up to `repair_rounds` more
+/// rounds over the points of quads whose scaled Jacobian is under 0.3 and of the quads around them.
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
-                            int iterations = 3)
+                            int iterations = 3, int repair_rounds = 17)
 {
-  if(geometry.point.empty() || soup.points.empty() || iterations <= 0) return;
+  if(geometry.point.empty() || soup.points.empty() || iterations + repair_rounds <= 0) return;
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
   typedef K::Point_3 P;
   typedef K::Vector_3 Vec;
@@ -780,30 +784,52 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
     std::sort(n.begin(), n.end());
     n.erase(std::unique(n.begin(), n.end()), n.end());
   }
-  // points on the soup's border stay: they lie on the input border, which relaxing would leave
+  // points on the soup's border slide along the input border, between their two border
+  // neighbours; those where the soup's border turns by more than 30° (corners) stay
   std::map<std::pair<std::size_t, std::size_t>, int> edge_uses;
   for(const auto& q : soup.quads)
     for(int a = 0; a < 4; ++a) ++edge_uses[std::minmax(q[a], q[(a + 1) % 4])];
+  std::vector<std::vector<std::size_t>> along(soup.points.size());
   for(const auto& [edge, uses] : edge_uses)
-    if(uses == 1) neighbours[edge.first].clear(), neighbours[edge.second].clear();
+    if(uses == 1)
+    {
+      neighbours[edge.first].clear(), neighbours[edge.second].clear();
+      along[edge.first].push_back(edge.second);
+      along[edge.second].push_back(edge.first);
+    }
+  typedef std::vector<K::Segment_3>::const_iterator Segment_iterator;
+  typedef CGAL::AABB_segment_primitive<K, Segment_iterator> Segment_primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Segment_primitive>> Segment_tree;
+  std::vector<K::Segment_3> border;
+  {
+    std::map<std::pair<std::size_t, std::size_t>, int> uses;
+    for(const auto& f : complex.face_vertices)
+      for(int a = 0; a < 3; ++a) ++uses[std::minmax(f[a], f[(a + 1) % 3])];
+    for(const auto& [edge, n] : uses)
+      if(n == 1) border.emplace_back(point(edge.first), point(edge.second));
+  }
+  Segment_tree border_tree(border.begin(), border.end());
+  if(!border.empty()) border_tree.accelerate_distance_queries();
   std::vector<std::vector<std::size_t>> quads_at(soup.points.size());
   for(std::size_t k = 0; k < soup.quads.size(); ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  // the smallest scaled Jacobian of the quads at point i (corners against the quad's normal)
+  // the smallest scaled Jacobian of a quad (corners against its normal), and of the quads at point i
+  auto quad_jacobian = [&](std::size_t k) {
+    double worst = 1;
+    const auto& q = soup.quads[k];
+    const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
+    for(int c = 0; c < 4; ++c)
+    {
+      const Vec a = at(q[(c + 1) % 4]) - at(q[c]), b = at(q[(c + 3) % 4]) - at(q[c]);
+      const double len = std::sqrt(a.squared_length() * b.squared_length() * n.squared_length());
+      worst = (std::min)(worst, len > 0 ? CGAL::cross_product(a, b) * n / len : -1.);
+    }
+    return worst;
+  };
   auto worst_jacobian = [&](std::size_t i) {
     double worst = 1;
-    for(std::size_t k : quads_at[i])
-    {
-      const auto& q = soup.quads[k];
-      const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
-      for(int c = 0; c < 4; ++c)
-      {
-        const Vec a = at(q[(c + 1) % 4]) - at(q[c]), b = at(q[(c + 3) % 4]) - at(q[c]);
-        const double len = std::sqrt(a.squared_length() * b.squared_length() * n.squared_length());
-        worst = (std::min)(worst, len > 0 ? CGAL::cross_product(a, b) * n / len : -1.);
-      }
-    }
+    for(std::size_t k : quads_at[i]) worst = (std::min)(worst, quad_jacobian(k));
     return worst;
   };
   // points visited in the order of their first positions, not of their numbering, so that the
@@ -811,9 +837,47 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   std::vector<std::size_t> order(soup.points.size());
   std::iota(order.begin(), order.end(), std::size_t(0));
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return soup.points[a] < soup.points[b]; });
-  for(int it = 0; it < iterations; ++it)
+  // after the rounds over every point, repair rounds over the points of poor quads (scaled
+  // Jacobian under 0.3, and the ring around them) while a quad is inverted: most inverted quads are near high-valence
+  // nodes, and untangling them takes more rounds than evening out the rest
+  std::vector<char> active(soup.points.size(), 1);
+  for(int it = 0; it < iterations + repair_rounds; ++it)
+  {
+    if(it >= iterations)
+    {
+      std::fill(active.begin(), active.end(), 0);
+      bool inverted = false;
+      for(std::size_t k = 0; k < soup.quads.size(); ++k)
+      {
+        const double j = quad_jacobian(k);
+        inverted = inverted || j <= 0;
+        if(j < 0.3)
+          for(std::size_t v : soup.quads[k]) active[v] = 1;
+      }
+      if(!inverted) break;
+      std::vector<char> ring(active);   // and the ring of quads around them
+      for(const auto& q : soup.quads)
+        if(active[q[0]] || active[q[1]] || active[q[2]] || active[q[3]])
+          for(std::size_t v : q) ring[v] = 1;
+      active.swap(ring);
+    }
     for(std::size_t i : order)
     {
+      if(!active[i]) continue;
+      if(along[i].size() == 2 && !border.empty())
+      {
+        const P p = at(i), a = at(along[i][0]), b = at(along[i][1]);
+        const Vec u = a - p, v = b - p;
+        const double uv = std::sqrt(u.squared_length() * v.squared_length());
+        if(!(uv > 0) || u * v > -std::cos(CGAL_PI / 6) * uv) continue;   // a corner
+        const double before = worst_jacobian(i);
+        if(before >= 0.5) continue;
+        const std::array<double, 3> old = soup.points[i];
+        const P x = border_tree.closest_point(p + 0.25 * (u + v));
+        soup.points[i] = {x.x(), x.y(), x.z()};
+        if(!(worst_jacobian(i) > before)) soup.points[i] = old;
+        continue;
+      }
       if(neighbours[i].empty()) continue;
       const P p = at(i);
       const auto hit = tree.closest_point_and_primitive(p);
@@ -851,6 +915,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       // a move that makes a quad at the point worse is not taken
       soup.points[i] = best < (std::min)(before, 0.5) ? old : chosen;
     }
+  }
 }
 
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
