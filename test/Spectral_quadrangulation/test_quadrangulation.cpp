@@ -1218,6 +1218,34 @@ BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::feature_angle(400.)), SQ::Invalid_input);
 }
 
+BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
+{
+  // the default call on CGAL's meshes: pure quads, manifold, closed iff the input is, χ kept, the
+  // face count within 15 % of the input's vertices. On knot1, no inverted quad and the output
+  // within 4 % of the diagonal (its layouts with nodes of valence 9 were 5 % off: those lose now)
+  for(const char* name : {"elephant", "fandisk", "cow", "knot1", "mech-holes-shark"})
+  {
+    const Mesh m = read(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
+    Mesh q;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST_MESSAGE(name << ": " << Qm.quads << " quads, " << Qm.inverted_quads << " inverted, Hausdorff "
+                            << Qm.hausdorff_relative << ", d = " << R.subdivision);
+    bool closed = true;
+    for(auto h : m.halfedges()) closed = closed && !m.is_border(h);
+    BOOST_TEST(Qm.faces == Qm.quads, name);
+    BOOST_TEST(Qm.manifold, name);
+    BOOST_TEST(Qm.closed == closed, name);
+    BOOST_TEST(Qm.euler_characteristic == long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces()), name);
+    BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
+    if(std::string(name) == "knot1")
+    {
+      BOOST_TEST(Qm.inverted_quads == 0u);
+      BOOST_TEST(Qm.hausdorff_relative < 0.04);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(same_output_whatever_the_thread_count)
 {
   // the candidates are scored in parallel with TBB and chosen in band order: bit-identical output

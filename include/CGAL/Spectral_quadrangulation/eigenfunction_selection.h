@@ -112,6 +112,7 @@ struct Candidate_score
   bool valid = false;             ///< its quasi-dual atlas is valid
   double e_square = 0;            ///< mean E_square at its extrema (when valid)
   std::size_t border_nodes = 0;   ///< of its atlas (when valid)
+  std::size_t excess_valence = 0; ///< sum over its interior nodes of (valence − 6) where positive
 };
 
 /// The selected eigenfunction (Huang et al. 2008 §3.2) and the scores of every candidate.
@@ -240,6 +241,10 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
   double sigma = eigenvalue_for_patches(ops.total_area, patches);
   double best_score = std::numeric_limits<double>::infinity();
   const double expected_border_nodes = border_length / std::sqrt(ops.total_area / patches);
+  // a node met by more than 6 quads leaves long spiky quads around it (the map near it is like
+  // z^(valence/4)); each quad over 6 costs 0.1 of E_square (knot1: two nodes of valence 9,
+  // Hausdorff 5.0 % → 2.9 %; fandisk 2.4 % → 1.7 %; a weight of 0.2 moved torus.off to a worse layout)
+  const double excess_weight = 0.1;
   for(int attempt = 0; attempt < 3; ++attempt)
   {
     auto t = Clock::now();
@@ -265,7 +270,11 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
         if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
       C.e_square = square_score(ops, band.vectors.col(static_cast<Eigen::Index>(c)), extrema).mean;
-      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m) C.border_nodes += atlas.node(m).on_border;
+      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
+      {
+        C.border_nodes += atlas.node(m).on_border;
+        if(!atlas.node(m).on_border && atlas.node_valence(m) > 6) C.excess_valence += atlas.node_valence(m) - 6;
+      }
     };
 #ifdef CGAL_LINKED_WITH_TBB
     tbb::parallel_for(std::size_t(0), band.size(), score);
@@ -283,6 +292,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         // the squarest within the tolerance, a miss in size costing like a little squareness
         double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
         if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
+        value += excess_weight * double(C.excess_valence);
         if(value < best_score)
         {
           best_score = value;

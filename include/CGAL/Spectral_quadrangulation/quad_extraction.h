@@ -754,8 +754,8 @@ inline Quad_soup primal_quad_soup(const Quad_soup& fine)
 /// connectivity is untouched; the points stay on the input surface. A point on the soup's border
 /// whose quads are poor (smallest scaled Jacobian under ½) slides half-way to its two border
 /// neighbours' mean, back onto the input border, when that improves them; the soup border's
-/// corners (turns over 30°) stay. Then, while a quad is inverted, up to `repair_rounds` more
-/// rounds over the points of quads whose scaled Jacobian is under 0.3 and of the quads around them.
+/// corners (turns over 30°) stay. Then up to `repair_rounds` more rounds over the points of the
+/// quads whose scaled Jacobian is under 0.3 and of the quads around them.
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                             int iterations = 3, int repair_rounds = 17)
 {
@@ -838,23 +838,23 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   std::iota(order.begin(), order.end(), std::size_t(0));
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return soup.points[a] < soup.points[b]; });
   // after the rounds over every point, repair rounds over the points of poor quads (scaled
-  // Jacobian under 0.3, and the ring around them) while a quad is inverted: most inverted quads are near high-valence
-  // nodes, and untangling them takes more rounds than evening out the rest
+  // Jacobian under 0.3) and the ring around them: most inverted and spiky quads are near
+  // high-valence nodes, and untangling them takes more rounds than evening out the rest
+  // (torus.off: Hausdorff 1.27 % → 0.97 %, knot1: 4 inverted quads → 0)
   std::vector<char> active(soup.points.size(), 1);
   for(int it = 0; it < iterations + repair_rounds; ++it)
   {
     if(it >= iterations)
     {
       std::fill(active.begin(), active.end(), 0);
-      bool inverted = false;
+      bool poor = false;
       for(std::size_t k = 0; k < soup.quads.size(); ++k)
-      {
-        const double j = quad_jacobian(k);
-        inverted = inverted || j <= 0;
-        if(j < 0.3)
+        if(quad_jacobian(k) < 0.3)
+        {
+          poor = true;
           for(std::size_t v : soup.quads[k]) active[v] = 1;
-      }
-      if(!inverted) break;
+        }
+      if(!poor) break;
       std::vector<char> ring(active);   // and the ring of quads around them
       for(const auto& q : soup.quads)
         if(active[q[0]] || active[q[1]] || active[q[2]] || active[q[3]])
