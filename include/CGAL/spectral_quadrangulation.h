@@ -33,6 +33,10 @@
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
@@ -81,6 +85,8 @@ struct Quadrangulation_report
   bool converged = false;
   double orientation_energy = 0, alignment_energy = 0, residual_energy = 0; ///< of the field used
   std::size_t direction_singularities = 0;    ///< of the automatic cross field
+  std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
+  double vertex_distance = 0;                 ///< largest distance of an input vertex to the quads / bounding-box diagonal
   double seconds_operators = 0, seconds_direction_field = 0, seconds_eigenfunctions = 0, seconds_selection = 0,
          seconds_constrained = 0, seconds_parameterization = 0, seconds_extraction = 0, seconds_total = 0;
 };
@@ -513,6 +519,46 @@ V& unwrap_visitor(V& v) { return v; }
 template <class V>
 V& unwrap_visitor(std::reference_wrapper<V>& v) { return v.get(); }
 
+// The largest distance of a vertex of `tm` to the quads of `soup` (each cut along a diagonal).
+inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup& soup)
+{
+  typedef Canonical_kernel::Point_3 P;
+  typedef std::vector<Canonical_kernel::Triangle_3>::const_iterator Iterator;
+  typedef CGAL::AABB_triangle_primitive<Canonical_kernel, Iterator> Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<Canonical_kernel, Primitive>> Tree;
+  if(soup.quads.empty()) return std::numeric_limits<double>::infinity();
+  std::vector<Canonical_kernel::Triangle_3> triangles;
+  triangles.reserve(2 * soup.quads.size());
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  for(const auto& q : soup.quads)
+  {
+    triangles.emplace_back(at(q[0]), at(q[1]), at(q[2]));
+    triangles.emplace_back(at(q[0]), at(q[2]), at(q[3]));
+  }
+  Tree tree(triangles.begin(), triangles.end());
+  tree.accelerate_distance_queries();
+  double worst = 0;
+  for(auto v : vertices(tm)) worst = (std::max)(worst, CGAL::to_double(tree.squared_distance(tm.point(v))));
+  return std::sqrt(worst);
+}
+
+// The quads of `soup` with a corner whose scaled Jacobian (against the quad's normal) is ≤ 0.
+inline std::size_t inverted_quads(const Quad_soup& soup)
+{
+  typedef Canonical_kernel::Vector_3 Vec;
+  std::size_t count = 0;
+  auto at = [&](std::size_t i) { return Canonical_kernel::Point_3(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  for(const auto& q : soup.quads)
+  {
+    const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
+    bool inverted = false;
+    for(int c = 0; c < 4 && !inverted; ++c)
+      inverted = !(CGAL::cross_product(at(q[(c + 1) % 4]) - at(q[c]), at(q[(c + 3) % 4]) - at(q[c])) * n > 0);
+    count += inverted;
+  }
+  return count;
+}
+
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
 // patches goes to it.
 template <class SolverParameters>
@@ -701,10 +747,52 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   t = Clock::now();
   out = extract_quad_soup(atlas, S, G);
   relax_quad_soup(out, atlas.complex(), G);
+  // quads that leave input vertices more than 2 % of the diagonal away (the end of a thin part
+  // squeezed into a patch's corner: no node there) → the selection's next candidates through the
+  // same chain, until one is within 1 %; the nearest without more inverted quads is kept
+  // (elephant's eight candidates range 2.9–11 %)
+  const Quasi_dual_atlas* used = &atlas;
+  std::optional<Quasi_dual_atlas> alternative_atlas;
+  {
+    const CGAL::Bbox_3 box = Polygon_mesh_processing::bbox(tm);
+    const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                      CGAL::square(box.zmax() - box.zmin()));
+    double worst = largest_vertex_distance(tm, out);
+    std::size_t inverted = worst > 0.02 * diagonal ? inverted_quads(out) : 0;
+    for(const auto& alternative : selection.alternatives)
+    {
+      if(constrained_atlas || !(worst > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal)) break;
+      check_stop(Quadrangulation_stage::extraction, false);
+      Quasi_dual_atlas A(simplified_complex(tm, alternative.field, static_cast<std::size_t>(std::lround(patches)), snp), d);
+      ++R.alternatives_tried;
+      if(!A.is_valid()) continue;
+      const Seamless_parameterization SA = compute_seamless_parameterization(A, G, true, snp);
+      Quad_soup soup = extract_quad_soup(A, SA, G);
+      relax_quad_soup(soup, A.complex(), G);
+      const double w = largest_vertex_distance(tm, soup);
+      const std::size_t k = inverted_quads(soup);
+      if(!(w < worst) || k > inverted) continue;
+      worst = w;
+      inverted = k;
+      out = std::move(soup);
+      alternative_atlas = std::move(A);
+      used = &*alternative_atlas;
+      R.candidate = alternative.chosen;
+      R.eigenvalue = alternative.eigenvalue;
+      R.e_square = alternative.e_square;
+      R.parameterization_folds = SA.flipped_faces;
+      R.patches = used->number_of_quads();
+      R.nodes = used->number_of_nodes();
+      R.irregular_nodes = 0;
+      for(std::size_t n = 0; n < used->number_of_nodes(); ++n)
+        R.irregular_nodes += used->node_valence(n) != (used->node(n).on_border ? 2 : 4);
+    }
+    R.vertex_distance = diagonal > 0 ? worst / diagonal : 0.;
+  }
   if(o.primal)
   {
     R.patches = out.side_points.size();   // a primal cell per quasi-dual side
-    R.nodes += atlas.number_of_quads();   // the saddles are nodes too (of valence 4)
+    R.nodes += used->number_of_quads();   // the saddles are nodes too (of valence 4)
     out = primal_quad_soup(out);
   }
   R.unlocated_samples = out.unlocated_samples;
@@ -740,6 +828,8 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.unlocated_samples += P.unlocated_samples;
   R.feature_edges += P.feature_edges;
   R.feature_corners += P.feature_corners;
+  R.alternatives_tried += P.alternatives_tried;
+  R.vertex_distance = (std::max)(R.vertex_distance, P.vertex_distance);
   R.direction_singularities += P.direction_singularities;
   R.orientation_energy += P.orientation_energy;
   R.alignment_energy += P.alignment_energy;

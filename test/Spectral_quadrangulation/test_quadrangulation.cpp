@@ -1222,7 +1222,8 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
 {
   // the default call on CGAL's meshes: pure quads, manifold, closed iff the input is, χ kept, the
   // face count within 15 % of the input's vertices. On knot1, no inverted quad and the output
-  // within 4 % of the diagonal (its layouts with nodes of valence 9 were 5 % off: those lose now)
+  // within 4 % of the diagonal (its layouts with nodes of valence 9 were 5 % off: those lose now);
+  // on elephant within 5 %
   for(const char* name : {"elephant", "fandisk", "cow", "knot1", "mech-holes-shark"})
   {
     const Mesh m = read(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
@@ -1242,6 +1243,15 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     {
       BOOST_TEST(Qm.inverted_quads == 0u);
       BOOST_TEST(Qm.hausdorff_relative < 0.04);
+    }
+    // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next
+    // candidates are taken through the chain and the nearest kept
+    if(std::string(name) == "elephant")
+    {
+      BOOST_TEST(R.alternatives_tried >= 1u);
+      BOOST_TEST(Qm.inverted_quads == 0u);
+      BOOST_TEST(Qm.hausdorff_relative < 0.05);
+      BOOST_TEST(R.vertex_distance < 0.05);
     }
   }
 }

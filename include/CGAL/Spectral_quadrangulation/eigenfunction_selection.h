@@ -125,6 +125,15 @@ struct Eigenfunction_selection
   double eigenvalue = 0, e_square = 0;
   bool within_tolerance = false;           ///< its saddle count is within ±15 % of the target
   std::optional<Quasi_dual_atlas> atlas;   ///< its atlas, with the subdivision asked for
+  /// The next best valid candidates within the size tolerance (best first): a caller
+  /// whose quads miss part of the surface may try them.
+  struct Alternative
+  {
+    std::size_t chosen = 0;                ///< index in `candidates`
+    double eigenvalue = 0, e_square = 0;
+    Eigen::VectorXd field;                 ///< amplitude-normalised, as `field`
+  };
+  std::vector<Alternative> alternatives;
   double seconds_eigenfunctions = 0, seconds_scoring = 0;
 };
 
@@ -245,6 +254,8 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
   // z^(valence/4)); each quad over 6 costs 0.1 of E_square (knot1: two nodes of valence 9,
   // Hausdorff 5.0 % → 2.9 %; fandisk 2.4 % → 1.7 %; a weight of 0.2 moved torus.off to a worse layout)
   const double excess_weight = 0.1;
+  struct Ranked { double value; std::size_t chosen; double eigenvalue, e_square; Eigen::VectorXd field; };
+  std::vector<Ranked> ranked;
   for(int attempt = 0; attempt < 3; ++attempt)
   {
     auto t = Clock::now();
@@ -293,6 +304,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
         if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
         value += excess_weight * double(C.excess_valence);
+        if(off <= 0.15) ranked.push_back({value, S.candidates.size(), C.eigenvalue, C.e_square, fields.col(static_cast<Eigen::Index>(c))});
         if(value < best_score)
         {
           best_score = value;
@@ -314,6 +326,11 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
     if(best_score < 1e6 || !(nearest_count > 0)) break;
     sigma *= patches / nearest_count;
   }
+  // the runners-up, by score and then band order (stable: deterministic)
+  std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.value < b.value; });
+  for(const Ranked& r : ranked)
+    if(r.chosen != S.chosen)
+      S.alternatives.push_back({r.chosen, r.eigenvalue, r.e_square, r.field});
   return S;
 }
 
