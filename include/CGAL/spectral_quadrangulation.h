@@ -79,6 +79,7 @@ struct Quadrangulation_report
   std::size_t parameterization_folds = 0;     ///< faces left folded after the untangling
   std::size_t unlocated_samples = 0;          ///< grid points no triangle covered
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
+  std::size_t feature_vertices_on_grid_lines = 0; ///< feature vertices the parameterization put on a grid line
   bool constrained = false;                   ///< the constrained eigenproblem was solved
   bool constrained_layout = false;            ///< and its field's layout was used (else the selection's)
   std::size_t iterations = 0;                 ///< of the constrained eigenproblem
@@ -739,14 +740,18 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // parameterization, grid, relaxation
   begin_stage(Quadrangulation_stage::parameterization);
   const Layout_geometry G = make_layout_geometry(tm, snp);
-  const Seamless_parameterization S = compute_seamless_parameterization(atlas, G, true, snp);
+  // features onto grid lines when the layout is aligned to them
+  const std::vector<std::vector<std::size_t>> no_lines;
+  const std::vector<std::vector<std::size_t>>& grid_lines = align ? lines.polylines : no_lines;
+  const Seamless_parameterization S = compute_seamless_parameterization(atlas, G, grid_lines, true, snp);
   R.parameterization_folds = S.flipped_faces;
+  R.feature_vertices_on_grid_lines = S.feature_vertices_on_grid_lines;
   R.seconds_parameterization = S.seconds;
   end_stage(Quadrangulation_stage::parameterization, R.seconds_parameterization);
   begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
   out = extract_quad_soup(atlas, S, G);
-  relax_quad_soup(out, atlas.complex(), G);
+  relax_quad_soup(out, atlas.complex(), G, 3, 17, grid_lines);
   // quads that leave input vertices more than 2 % of the diagonal away (the end of a thin part
   // squeezed into a patch's corner: no node there) → the selection's next candidates through the
   // same chain, until one is within 1 %; the nearest without more inverted quads is kept
@@ -766,9 +771,9 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       Quasi_dual_atlas A(simplified_complex(tm, alternative.field, static_cast<std::size_t>(std::lround(patches)), snp), d);
       ++R.alternatives_tried;
       if(!A.is_valid()) continue;
-      const Seamless_parameterization SA = compute_seamless_parameterization(A, G, true, snp);
+      const Seamless_parameterization SA = compute_seamless_parameterization(A, G, grid_lines, true, snp);
       Quad_soup soup = extract_quad_soup(A, SA, G);
-      relax_quad_soup(soup, A.complex(), G);
+      relax_quad_soup(soup, A.complex(), G, 3, 17, grid_lines);
       const double w = largest_vertex_distance(tm, soup);
       const std::size_t k = inverted_quads(soup);
       if(!(w < worst) || k > inverted) continue;
@@ -781,6 +786,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.eigenvalue = alternative.eigenvalue;
       R.e_square = alternative.e_square;
       R.parameterization_folds = SA.flipped_faces;
+      R.feature_vertices_on_grid_lines = SA.feature_vertices_on_grid_lines;
       R.patches = used->number_of_quads();
       R.nodes = used->number_of_nodes();
       R.irregular_nodes = 0;
@@ -827,6 +833,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.parameterization_folds += P.parameterization_folds;
   R.unlocated_samples += P.unlocated_samples;
   R.feature_edges += P.feature_edges;
+  R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;
   R.feature_corners += P.feature_corners;
   R.alternatives_tried += P.alternatives_tried;
   R.vertex_distance = (std::max)(R.vertex_distance, P.vertex_distance);

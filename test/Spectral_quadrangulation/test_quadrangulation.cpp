@@ -28,6 +28,11 @@
 
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
+#include <CGAL/AABB_segment_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/Polygon_mesh_processing/bbox.h>
+#include <CGAL/Polygon_mesh_processing/detect_features.h>
 
 #include <Eigen/Dense>
 
@@ -803,6 +808,50 @@ BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
   }
 }
 
+BOOST_AUTO_TEST_CASE(feature_line_becomes_a_grid_line)
+{
+  // The 6 × 6 grid of the square (as above, d = 3) has grid lines at y = kπ/6. A feature along
+  // the mesh row y = π/5, a fifth of a grid step off the line y = π/6: the parameterization puts
+  // that grid line on it, so output points lie on the feature exactly (and stay there through
+  // the relaxation); without the feature none does.
+  const int N = 40;
+  const Mesh m = planar_grid(N, N, pi, pi);
+  MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
+  msc.remove_low_valence_extrema(3);
+  msc.separate_border_saddles();
+  const SQ::Quasi_dual_atlas A(msc, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  std::vector<std::pair<double, std::size_t>> row;
+  for(auto v : m.vertices())
+    if(std::abs(m.point(v).y() - pi / 5) < 1e-12) row.emplace_back(m.point(v).x(), std::size_t(v));
+  std::sort(row.begin(), row.end());
+  BOOST_TEST_REQUIRE(row.size() == std::size_t(N + 1));
+  std::vector<std::size_t> line;
+  for(const auto& [x, v] : row) line.push_back(v);
+  auto on_feature = [&](const SQ::Quad_soup& soup) {
+    std::size_t n = 0;
+    for(const auto& p : soup.points) n += std::abs(p[1] - pi / 5) < 1e-10 && p[0] > 1e-9 && p[0] < pi - 1e-9;
+    return n;
+  };
+  const auto free = SQ::compute_seamless_parameterization(A, G);
+  BOOST_TEST(on_feature(SQ::extract_quad_soup(A, free, G)) == 0u);
+  const auto S = SQ::compute_seamless_parameterization(A, G, {line});
+  BOOST_TEST(S.flipped_faces == 0u);
+  BOOST_TEST(S.feature_runs == 1u);
+  BOOST_TEST(S.feature_runs_dropped == 0u);
+  BOOST_TEST(S.feature_vertices_on_grid_lines == std::size_t(N - 1));   // the border ends slide on the border
+  BOOST_TEST(atlas_seam_gap(A, S) < 1e-9);
+  SQ::Quad_soup soup = SQ::extract_quad_soup(A, S, G);
+  BOOST_TEST(on_feature(soup) == 5u);   // x = kπ/6, k = 1..5
+  SQ::relax_quad_soup(soup, A.complex(), G, 3, 17, {line});
+  BOOST_TEST(on_feature(soup) == 5u);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m);
+  BOOST_TEST(Qm.quads == 36u);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(Qm.hausdorff_relative < 1e-9);
+}
+
 BOOST_AUTO_TEST_CASE(relaxation_untangles_a_fold)
 {
   // the 6 × 6 grid of the square (as above, d = 3) with an interior point pushed past its
@@ -1254,6 +1303,48 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
       BOOST_TEST(R.vertex_distance < 0.05);
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(fandisk_features_become_grid_lines)
+{
+  // fandisk with its sharp edges (60°): the parameterization puts grid lines on them, so most of
+  // their length lies on output edges (without the grid lines, 47 %); no quad inverted
+  Mesh m = read(CGAL::data_file_path("meshes/fandisk.off"));
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q, SQP::feature_angle(60.));
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(R.feature_vertices_on_grid_lines > 0u);
+  typedef std::vector<K::Segment_3>::const_iterator Iterator;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_segment_primitive<K, Iterator>>> Tree;
+  std::vector<K::Segment_3> edges;
+  for(auto e : q.edges()) edges.emplace_back(q.point(q.source(q.halfedge(e))), q.point(q.target(q.halfedge(e))));
+  Tree tree(edges.begin(), edges.end());
+  tree.accelerate_distance_queries();
+  auto sharp = m.add_property_map<Mesh::Edge_index, bool>("e:sharp", false).first;
+  CGAL::Polygon_mesh_processing::detect_sharp_edges(m, 60., sharp);
+  const CGAL::Bbox_3 box = CGAL::Polygon_mesh_processing::bbox(m);
+  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                    CGAL::square(box.zmax() - box.zmin()));
+  // the sharp-edge length within 0.5 % of the diagonal of an output edge, sampled 8 times an edge
+  double length = 0, covered = 0;
+  for(auto e : m.edges())
+  {
+    if(!sharp[e]) continue;
+    const Point a = m.point(m.source(m.halfedge(e))), b = m.point(m.target(m.halfedge(e)));
+    const double l = std::sqrt(CGAL::squared_distance(a, b));
+    length += l;
+    for(int k = 0; k < 8; ++k)
+    {
+      const Point p = a + ((k + 0.5) / 8) * (b - a);
+      if(std::sqrt(tree.squared_distance(p)) <= 0.005 * diagonal) covered += l / 8;
+    }
+  }
+  BOOST_TEST_MESSAGE("fandisk: " << covered / length << " of the sharp-edge length covered, " << R.feature_vertices_on_grid_lines
+                                 << " feature vertices on grid lines");
+  BOOST_TEST_REQUIRE(length > 0);
+  BOOST_TEST(covered / length > 0.7);
 }
 
 BOOST_AUTO_TEST_CASE(same_output_whatever_the_thread_count)

@@ -37,6 +37,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <string>
 #include <set>
 #include <vector>
@@ -124,6 +125,8 @@ struct Seamless_parameterization
   std::size_t flipped_faces = 0;                      // signed area ≤ 0 in the chart
   std::size_t degenerate_faces = 0;                   // with two corners on one merged node (Quad_layout clusters)
   std::size_t unconstrained_feature_vertices = 0;     // too far from their side to constrain
+  std::size_t feature_vertices_on_grid_lines = 0;     // quasi-dual atlas: feature vertices put on a grid line
+  std::size_t feature_runs = 0, feature_runs_dropped = 0;   // of those lines, and let go for folding
   Parameterization_weights weights = Parameterization_weights::cotangent;
   std::size_t unknowns = 0;
   double seconds = 0;
@@ -146,6 +149,7 @@ struct Vertex_dofs
   std::array<double, 2> a{{0., 0.}};
   std::array<std::array<double, 2>, 2> B{{{{1., 0.}}, {{0., 1.}}}};   // columns
   std::size_t offset = 0;
+  bool untangling_slides = false;   // count 1: the untangling may move it along its line
 };
 
 } // namespace internal
@@ -300,7 +304,8 @@ void solve_seamless_system(const Triangle_complex& C, const Triangle_halfedges& 
 // to its neighbours, to where the smallest area of its faces is largest, or, where no position
 // unfolds them all, to where their folded area Σ max(0, −A_t) is least; both optima lie at
 // vertices of the arrangement of the lines involved, which are tried. Sweeps while the folds
-// shrink; nodes and constrained vertices stay. Returns the folds left.
+// shrink; nodes and constrained vertices stay, but those held on a feature's grid line slide
+// along it. Returns the folds left.
 template <class IsNode>
 std::size_t untangle(const Triangle_complex& C, const Triangle_halfedges& HE, const std::vector<Vertex_dofs>& dofs,
                      const IsNode& is_node, Seamless_parameterization& S, int sweeps = 30)
@@ -325,7 +330,9 @@ std::size_t untangle(const Triangle_complex& C, const Triangle_halfedges& HE, co
         }
     for(std::size_t v = 0; v < V; ++v)
     {
-      if(!active[v] || is_node(v) || dofs[v].count != 2 || HE.vertex_corner[v] == Triangle_halfedges::none) continue;
+      if(!active[v] || is_node(v) || dofs[v].count == 0 || (dofs[v].count == 1 && !dofs[v].untangling_slides) ||
+         HE.vertex_corner[v] == Triangle_halfedges::none)
+        continue;
       fan.clear();
       HE.for_each_incoming(v, [&](std::size_t h) { fan.push_back(h); });
       const std::array<double, 2> u0 = S.corner_transition[fan[0]].inverse()(S.corner_uv[fan[0]]);
@@ -344,8 +351,49 @@ std::size_t untangle(const Triangle_complex& C, const Triangle_halfedges& HE, co
         reach += std::hypot(p[0] - x[0], p[1] - x[1]);
       }
       reach /= static_cast<double>(fan.size());
-      const double lo0 = u0[0] - reach, hi0 = u0[0] + reach, lo1 = u0[1] - reach, hi1 = u0[1] + reach;
       auto area = [&](const std::array<double, 3>& r, const std::array<double, 2>& u) { return r[0] * u[0] + r[1] * u[1] + r[2]; };
+      if(dofs[v].count == 1)
+      {
+        // a vertex held on a feature's grid line slides along it,
+        // u = u0 + s B with |s| ≤ reach: the areas are linear in s, and the optima lie at the
+        // ends, where two areas are equal or where one vanishes
+        const std::array<double, 2>& B = dofs[v].B[0];
+        std::vector<std::array<double, 2>> lin;   // A_i(s) = α s + β
+        for(const auto& r : rows) lin.push_back({r[0] * B[0] + r[1] * B[1], area(r, u0)});
+        std::vector<double> tries{0., -reach, reach};
+        for(std::size_t i = 0; i < lin.size(); ++i)
+        {
+          if(lin[i][0] != 0) tries.push_back(-lin[i][1] / lin[i][0]);
+          for(std::size_t j = i + 1; j < lin.size(); ++j)
+            if(lin[i][0] != lin[j][0]) tries.push_back((lin[j][1] - lin[i][1]) / (lin[i][0] - lin[j][0]));
+        }
+        auto smallest = [&](double x) {
+          double m = std::numeric_limits<double>::infinity();
+          for(const auto& l : lin) m = (std::min)(m, l[0] * x + l[1]);
+          return m;
+        };
+        auto unfolded = [&](double x) {
+          double sum = 0;
+          for(const auto& l : lin) sum += (std::min)(0., l[0] * x + l[1]);
+          return sum;
+        };
+        double best_s = 0, best = smallest(0.);
+        for(double x : tries)
+          if(std::abs(x) <= reach && smallest(x) > best) { best = smallest(x); best_s = x; }
+        if(!(best > 0))
+        {
+          best_s = 0;
+          best = unfolded(0.);
+          for(double x : tries)
+            if(std::abs(x) <= reach && unfolded(x) > best) { best = unfolded(x); best_s = x; }
+        }
+        if(best_s == 0) continue;
+        const std::array<double, 2> u{u0[0] + best_s * B[0], u0[1] + best_s * B[1]};
+        for(std::size_t h : fan) S.corner_uv[h] = S.corner_transition[h](u);
+        S.uv[v] = u;
+        continue;
+      }
+      const double lo0 = u0[0] - reach, hi0 = u0[0] + reach, lo1 = u0[1] - reach, hi1 = u0[1] + reach;
       auto in_box = [&](const std::array<double, 2>& u) {
         return u[0] >= lo0 - 1e-12 && u[0] <= hi0 + 1e-12 && u[1] >= lo1 - 1e-12 && u[1] <= hi1 + 1e-12;
       };
@@ -686,6 +734,233 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
 
 } // namespace internal
 
+namespace internal {
+
+// A piece of a feature polyline put on a grid line: its vertices, the transition from each
+// one's home chart into the first one's (the reference chart), and the line there: coordinate
+// `axis` equals `value`, an integer (transitions translate by multiples of d, so integer lines
+// are grid lines in every chart).
+struct Grid_line_run
+{
+  std::vector<std::size_t> vertices;
+  std::vector<Chart_transition> to_reference;
+  std::vector<std::array<double, 2>> uv;   // in the reference chart, before the constraint
+  std::vector<unsigned char> node;         // a node of the atlas: fixed already, its line the run's
+  int axis = 0;
+  double value = 0;
+  double mean = 0;                         // of the coordinate `axis` before the constraint
+};
+
+// The transition from the home chart of w into that of v, read in a face holding the edge
+// (v, w); `faces` is how many faces hold it (1 on the border, 0 when there is no such edge).
+inline Chart_transition home_transition(const Triangle_complex& C, const Triangle_halfedges& HE,
+                                        const Seamless_parameterization& S, std::size_t v, std::size_t w,
+                                        std::size_t& faces)
+{
+  Chart_transition T;
+  faces = 0;
+  HE.for_each_incoming(v, [&](std::size_t h) {
+    const std::size_t t = h / 3;
+    for(std::size_t j = 0; j < 3; ++j)
+      if(C.face_vertices[t][j] == w && faces++ == 0) T = S.corner_transition[h].inverse() * S.corner_transition[3 * t + j];
+  });
+  return T;
+}
+
+// Splits the feature polylines into runs that lie along a grid line in the harmonic map `S`:
+// pieces of interior vertices joined by interior edges, cut greedily where the coordinate
+// across the run spreads by more than half a grid step; a run shorter than half a step is left
+// free. A node (at integer coordinates already) in a run gives it its line; the alignment term
+// puts many nodes on the features. Why: the layout only roughly follows the features (the
+// alignment term of the eigenproblem pulls arcs towards them, it cannot put them on them), but
+// the grid lines between the layout's sides can be put on them exactly by the parameterization.
+inline std::vector<Grid_line_run> feature_grid_line_runs(const Quasi_dual_atlas& atlas,
+                                                         const std::vector<std::vector<std::size_t>>& polylines,
+                                                         const Seamless_parameterization& S,
+                                                         const std::vector<Vertex_dofs>& dofs)
+{
+  const Triangle_complex& C = atlas.complex();
+  const Triangle_halfedges& HE = atlas.halfedges();
+  const std::size_t V = C.number_of_vertices();
+  const double spread = 0.75, shortest = 0.25;   // grid steps (fandisk: wider spreads fold more)
+  std::vector<Grid_line_run> runs;
+  auto cut = [&](const std::vector<std::size_t>& piece, const std::vector<Chart_transition>& M) {
+    const std::size_t n = piece.size();
+    std::vector<std::array<double, 2>> X(n);
+    for(std::size_t i = 0; i < n; ++i) X[i] = M[i](S.uv[piece[i]]);
+    for(std::size_t i0 = 0; i0 + 1 < n;)
+    {
+      std::array<std::size_t, 2> end{i0, i0};
+      for(int a = 0; a < 2; ++a)
+      {
+        double lo = X[i0][a], hi = lo;
+        while(end[a] + 1 < n && (std::max)(hi, X[end[a] + 1][a]) - (std::min)(lo, X[end[a] + 1][a]) <= spread)
+        {
+          ++end[a];
+          lo = (std::min)(lo, X[end[a]][a]);
+          hi = (std::max)(hi, X[end[a]][a]);
+        }
+      }
+      auto length = [&](int a) { return std::abs(X[end[a]][1 - a] - X[i0][1 - a]); };
+      const int a = length(0) >= length(1) ? 0 : 1;
+      const std::size_t j = end[a];
+      if(j == i0) { ++i0; continue; }
+      if(length(a) >= shortest)
+      {
+        Grid_line_run r;
+        r.axis = a;
+        double mean = 0;
+        bool through_node = false;
+        for(std::size_t k = i0; k <= j; ++k)
+        {
+          r.vertices.push_back(piece[k]);
+          r.to_reference.push_back(M[k]);
+          r.uv.push_back(X[k]);
+          r.node.push_back(atlas.is_node(piece[k]) ? 1 : 0);
+          mean += X[k][a];
+          if(r.node.back()) { through_node = true; r.value = std::round(X[k][a]); }
+        }
+        r.mean = mean / static_cast<double>(j - i0 + 1);
+        if(!through_node) r.value = std::round(r.mean);
+        runs.push_back(std::move(r));
+      }
+      i0 = j;
+    }
+  };
+  for(const std::vector<std::size_t>& line : polylines)
+  {
+    std::vector<std::size_t> piece;
+    std::vector<Chart_transition> M;   // home chart of piece[i] → home chart of piece[0]
+    auto flush = [&]() {
+      if(piece.size() >= 2) cut(piece, M);
+      piece.clear();
+      M.clear();
+    };
+    for(std::size_t v : line)
+    {
+      const bool free = v < V && HE.vertex_corner[v] != Triangle_halfedges::none &&
+                        (atlas.is_node(v) ? !atlas.node(atlas.node_of(v)).on_border : dofs[v].count == 2);
+      if(!free) { flush(); continue; }
+      if(!piece.empty())
+      {
+        std::size_t faces = 0;
+        const Chart_transition T = home_transition(C, HE, S, piece.back(), v, faces);
+        if(faces == 2)
+        {
+          M.push_back(M.back() * T);
+          piece.push_back(v);
+          continue;
+        }
+        flush();
+      }
+      piece.push_back(v);
+      M.push_back(Chart_transition());
+    }
+    flush();
+  }
+  return runs;
+}
+
+// Puts the vertices of the runs not dropped on their grid lines, longest runs first: one run
+// makes a vertex slide along its line, two crossing runs fix it where they cross; a vertex
+// keeps the first of two parallel lines. A run is dropped when one of its vertices has a mesh
+// neighbour, other than its neighbours along the run, on the same line: two features one
+// triangle apart (or a feature turning back on itself) would squash the triangles between them
+// flat; so is a run with a node beside it on its line, unless the next nearest line is free.
+// Returns the number of vertices constrained.
+template <class IsNode>
+std::size_t constrain_to_grid_lines(const Triangle_complex& C, const Triangle_halfedges& HE, const IsNode& is_node,
+                                           const Seamless_parameterization& S, const std::vector<Grid_line_run>& runs,
+                                           std::vector<unsigned char>& dropped, std::vector<Vertex_dofs>& dofs)
+{
+  typedef std::array<std::array<double, 2>, 2> Line;   // (point, direction) in the home chart
+  std::vector<std::vector<Line>> taken(dofs.size());
+  auto same_line = [](const Line& a, const Line& b) {
+    const double cross = a[1][0] * b[1][1] - a[1][1] * b[1][0];
+    const double off = (b[0][0] - a[0][0]) * a[1][1] - (b[0][1] - a[0][1]) * a[1][0];
+    return std::abs(cross) < 0.5 && std::abs(off) < 1e-9;
+  };
+  std::vector<std::size_t> order(runs.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return runs[a].vertices.size() > runs[b].vertices.size(); });
+  std::size_t constrained = 0;
+  for(std::size_t r : order)
+  {
+    if(dropped[r]) continue;
+    const Grid_line_run& run = runs[r];
+    const std::size_t n = run.vertices.size();
+    const bool through_node = std::find(run.node.begin(), run.node.end(), 1) != run.node.end();
+    std::array<double, 2> along{0., 0.};
+    along[1 - run.axis] = 1.;
+    std::vector<std::pair<std::size_t, std::size_t>> position;   // (vertex, k), sorted
+    for(std::size_t k = 0; k < n; ++k) position.emplace_back(run.vertices[k], k);
+    std::sort(position.begin(), position.end());
+    std::vector<Line> line(n);
+    // whether the run on the line `value` meets a neighbour on that line
+    auto conflicts = [&](double value) {
+      for(std::size_t k = 0; k < n; ++k)
+      {
+        const Chart_transition N = run.to_reference[k].inverse();
+        std::array<double, 2> p = run.uv[k];
+        p[run.axis] = value;
+        line[k] = {N(p), Chart_transition::rotate(N.r, along)};
+      }
+      for(std::size_t k = 0; k < n; ++k)
+        for(std::size_t e : C.vertex_edges[run.vertices[k]])
+        {
+          const std::size_t v = run.vertices[k], w = C.other_vertex(e, v);
+          if((k > 0 && w == run.vertices[k - 1]) || (k + 1 < n && w == run.vertices[k + 1])) continue;
+          std::size_t faces = 0;
+          const Chart_transition T = home_transition(C, HE, S, v, w, faces);   // home(w) → home(v)
+          if(faces == 0) continue;
+          auto in_v = [&](const Line& l) { return Line{T(l[0]), Chart_transition::rotate(T.r, l[1])}; };
+          for(const Line& l : taken[w])
+            if(same_line(line[k], in_v(l))) return true;
+          const auto it = std::lower_bound(position.begin(), position.end(), std::make_pair(w, std::size_t(0)));
+          if(it != position.end() && it->first == w && same_line(line[k], in_v(line[it->second]))) return true;
+          if(is_node(w))
+          {
+            const std::array<double, 2> q = T(S.uv[w]);
+            const Line& l = line[k];
+            if(std::abs((q[0] - l[0][0]) * l[1][1] - (q[1] - l[0][1]) * l[1][0]) < 1e-9) return true;
+          }
+        }
+      return false;
+    };
+    const bool conflict = conflicts(run.value) && (through_node || conflicts(run.value + (run.mean > run.value ? 1. : -1.)));
+    if(conflict) { dropped[r] = 1; continue; }
+    for(std::size_t k = 0; k < n; ++k)
+    {
+      const std::size_t v = run.vertices[k];
+      std::vector<Line>& lines = taken[v];
+      if(run.node[k] || lines.size() >= 2) continue;
+      if(lines.empty())
+      {
+        dofs[v].count = 1;
+        dofs[v].a = line[k][0];
+        dofs[v].B[0] = line[k][1];
+        dofs[v].untangling_slides = true;
+        lines.push_back(line[k]);
+        ++constrained;
+        continue;
+      }
+      const auto& [q, e] = lines.front();
+      const auto& [point, direction] = line[k];
+      const double cross = e[0] * direction[1] - e[1] * direction[0];
+      if(std::abs(cross) < 0.5) continue;   // parallel: the first line stays
+      // where the two lines cross: q + s e on the new line
+      const double s = ((point[0] - q[0]) * direction[1] - (point[1] - q[1]) * direction[0]) / cross;
+      dofs[v].count = 0;
+      dofs[v].a = {q[0] + s * e[0], q[1] + s * e[1]};
+      lines.push_back(line[k]);
+    }
+  }
+  return constrained;
+}
+
+} // namespace internal
+
 /// The seamless parameterization over a quasi-dual atlas: every vertex free but the nodes, fixed
 /// at their corners, and the border vertices, which slide along their border side (and stay
 /// where two sides meet); `home_patch` holds quads of the atlas.
@@ -693,6 +968,10 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
 /// the neighbours of a node still folded at are first put on the node's cone map (see
 /// internal::place_node_rings): where separatrices merge before their extremum the harmonic map
 /// may wind around the node once too few times, which no local move repairs.
+/// Vertices of `feature_polylines` (vertex paths, e.g. Feature_lines::polylines) are then put on
+/// the grid line nearest to where the harmonic map put them, along runs where the map keeps them
+/// within half a grid step of one line; runs next to a face left folded are let go again. The
+/// extracted quads then have edges on those features.
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
 ///     default `Default_sparse_linear_solver`.\cgalParamNEnd
@@ -702,6 +981,7 @@ inline void place_node_rings(const Quasi_dual_atlas& atlas, const Layout_geometr
 ///   not a node (an inconsistent atlas).
 template <class NamedParameters = parameters::Default_named_parameters>
 Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry,
+                                                            const std::vector<std::vector<std::size_t>>& feature_polylines,
                                                             bool place_node_rings = true,
                                                             const NamedParameters& np = parameters::default_values())
 {
@@ -802,6 +1082,52 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
     if(S.flipped_faces > 0)
       S.flipped_faces = internal::untangle(C, HE, dofs, [&](std::size_t v) { return atlas.is_node(v); }, S);
   };
+  // Feature lines onto grid lines. The harmonic map folds some faces anyway (the untangling's
+  // work); while more faces than the free map's stay folded after the untangling, the runs at
+  // them or one ring away are let go (four rounds at most); if still more than one face in a
+  // thousand does, the features stay free.
+  if(!feature_polylines.empty())
+  {
+    const std::vector<internal::Grid_line_run> runs = internal::feature_grid_line_runs(atlas, feature_polylines, S, dofs);
+    if(!runs.empty())
+    {
+      const std::vector<internal::Vertex_dofs> free_dofs = dofs;
+      untangle();
+      const Seamless_parameterization free_map = S;
+      std::vector<unsigned char> dropped(runs.size(), 0);
+      for(int round = 0; round < 4; ++round)
+      {
+        dofs = free_dofs;
+        S.feature_vertices_on_grid_lines =
+          internal::constrain_to_grid_lines(C, HE, [&](std::size_t v) { return atlas.is_node(v); }, free_map, runs, dropped, dofs);
+        solve();
+        untangle();
+        if(S.flipped_faces <= free_map.flipped_faces) break;
+        std::vector<unsigned char> at_fold(V, 0);
+        for(std::size_t t = 0; t < F; ++t)
+          if(!(S.signed_area(t) > 0))
+            for(std::size_t v : C.face_vertices[t])
+            {
+              at_fold[v] = 1;
+              for(std::size_t e : C.vertex_edges[v]) at_fold[C.other_vertex(e, v)] = 1;
+            }
+        bool changed = false;
+        for(std::size_t r = 0; r < runs.size(); ++r)
+          if(!dropped[r])
+            for(std::size_t v : runs[r].vertices)
+              if(at_fold[v]) { dropped[r] = 1; changed = true; break; }
+        if(!changed) break;
+      }
+      if(S.flipped_faces > free_map.flipped_faces + F / 1000)
+      {
+        dofs = free_dofs;
+        S = free_map;
+        S.feature_vertices_on_grid_lines = 0;
+      }
+      S.feature_runs = runs.size();
+      S.feature_runs_dropped = static_cast<std::size_t>(std::count(dropped.begin(), dropped.end(), 1));
+    }
+  }
   untangle();
   if(place_node_rings && S.flipped_faces > 0)
   {
@@ -826,6 +1152,15 @@ Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atl
   }
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;
+}
+
+/// The same without feature lines.
+template <class NamedParameters = parameters::Default_named_parameters>
+Seamless_parameterization compute_seamless_parameterization(const Quasi_dual_atlas& atlas, const Layout_geometry& geometry,
+                                                            bool place_node_rings = true,
+                                                            const NamedParameters& np = parameters::default_values())
+{
+  return compute_seamless_parameterization(atlas, geometry, std::vector<std::vector<std::size_t>>(), place_node_rings, np);
 }
 
 } // namespace Spectral_quadrangulation

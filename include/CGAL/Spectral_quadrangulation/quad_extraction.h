@@ -755,9 +755,12 @@ inline Quad_soup primal_quad_soup(const Quad_soup& fine)
 /// whose quads are poor (smallest scaled Jacobian under ½) slides half-way to its two border
 /// neighbours' mean, back onto the input border, when that improves them; the soup border's
 /// corners (turns over 30°) stay. Then up to `repair_rounds` more rounds over the points of the
-/// quads whose scaled Jacobian is under 0.3 and of the quads around them.
+/// quads whose scaled Jacobian is under 0.3 and of the quads around them. Points lying on an
+/// interior edge of `feature_polylines` (vertex paths of `complex`: where the parameterization put
+/// a grid line on a feature) stay, unless a quad at them is inverted.
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
-                            int iterations = 3, int repair_rounds = 17)
+                            int iterations = 3, int repair_rounds = 17,
+                            const std::vector<std::vector<std::size_t>>& feature_polylines = {})
 {
   if(geometry.point.empty() || soup.points.empty() || iterations + repair_rounds <= 0) return;
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
@@ -810,6 +813,33 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   }
   Segment_tree border_tree(border.begin(), border.end());
   if(!border.empty()) border_tree.accelerate_distance_queries();
+  // points on interior feature edges (to rounding: the grid line runs along them) stay
+  std::vector<char> on_feature(soup.points.size(), 0);
+  {
+    std::set<std::pair<std::size_t, std::size_t>> border_edges;
+    for(const auto& f : complex.face_vertices)
+      for(int a = 0; a < 3; ++a)
+        if(!border_edges.insert(std::minmax(f[a], f[(a + 1) % 3])).second) border_edges.erase(std::minmax(f[a], f[(a + 1) % 3]));
+    std::vector<K::Segment_3> features;
+    for(const auto& line : feature_polylines)
+      for(std::size_t i = 0; i + 1 < line.size(); ++i)
+        if(line[i] < geometry.point.size() && line[i + 1] < geometry.point.size() && line[i] != line[i + 1] &&
+           !border_edges.count(std::minmax(line[i], line[i + 1])))
+          features.emplace_back(point(line[i]), point(line[i + 1]));
+    if(!features.empty())
+    {
+      Segment_tree feature_tree(features.begin(), features.end());
+      feature_tree.accelerate_distance_queries();
+      double length = 0;
+      for(const auto& x : features) length += std::sqrt(x.squared_length());
+      const double tolerance = 1e-9 * length / static_cast<double>(features.size());
+      for(std::size_t i = 0; i < soup.points.size(); ++i)
+      {
+        const P p(soup.points[i][0], soup.points[i][1], soup.points[i][2]);
+        on_feature[i] = feature_tree.squared_distance(p) <= tolerance * tolerance;
+      }
+    }
+  }
   std::vector<std::vector<std::size_t>> quads_at(soup.points.size());
   for(std::size_t k = 0; k < soup.quads.size(); ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
@@ -863,7 +893,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
     }
     for(std::size_t i : order)
     {
-      if(!active[i]) continue;
+      if(!active[i] || (on_feature[i] && worst_jacobian(i) > 0)) continue;
       if(along[i].size() == 2 && !border.empty())
       {
         const P p = at(i), a = at(along[i][0]), b = at(along[i][1]);

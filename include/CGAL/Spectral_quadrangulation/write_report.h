@@ -7,7 +7,8 @@
 // irregular_interior,irregular_boundary,euler,closed,manifold,min_scaled_jacobian,inverted_quads,
 // angle_deviation_mean,angle_deviation_p95,edge_length_cv,hausdorff_relative,mean_distance_relative},
 // layout.{patches,target_patches,nodes,irregular_nodes,subdivision,eigenvalue,e_square,candidates,
-// valid_candidates,constrained,constrained_layout,iterations,feature_edges,alternatives_tried,vertex_distance}, seconds.{operators,
+// valid_candidates,constrained,constrained_layout,iterations,feature_edges,feature_vertices_on_grid_lines,
+// alternatives_tried,vertex_distance}, seconds.{operators,
 // direction_field,eigenfunctions,selection,constrained,parameterization,extraction,total},
 // peak_memory_mb.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_WRITE_REPORT_H
@@ -78,6 +79,7 @@ inline void write_report_JSON(std::ostream& out, const Quadrangulation_report& R
       << ",\"candidates\":" << R.candidates << ",\"valid_candidates\":" << R.valid_candidates
       << ",\"constrained\":" << flag(R.constrained) << ",\"constrained_layout\":" << flag(R.constrained_layout)
       << ",\"iterations\":" << R.iterations << ",\"feature_edges\":" << R.feature_edges
+      << ",\"feature_vertices_on_grid_lines\":" << R.feature_vertices_on_grid_lines
       << ",\"alternatives_tried\":" << R.alternatives_tried << ",\"vertex_distance\":" << json_number(R.vertex_distance) << "},"
       << "\"seconds\":{\"operators\":" << json_number(R.seconds_operators)
       << ",\"direction_field\":" << json_number(R.seconds_direction_field)
