@@ -1,9 +1,10 @@
 // Alignment control (Huang et al. 2008 §3.5): feature edges given as an edge → bool property map
 // (`edge_is_constrained_map`, here CGAL's sharp-edge detection at 60° on CGAL's fandisk) pull the
-// layout's lines onto them. The program prints how much of the sharp-edge length lies within
-// 0.5 % of the bounding-box diagonal of an output edge, with and without the map. (Passing
-// `feature_angle(60)` instead of the map does the detection inside the call.) Measured: about 42 %
-// either way at 6000 quads: the alignment term does not yet snap the layout onto the features.
+// layout's lines onto them, and the parameterization puts grid lines on them where the layout
+// runs along them. The program prints how much of the sharp-edge length lies within 0.5 % of the
+// bounding-box diagonal of an output edge, with and without the map. (Passing `feature_angle(60)`
+// instead of the map does the detection inside the call.) Measured: 68 % with the map, 41 %
+// without, at 5700 quads.
 //
 // usage: feature_edges_quadrangulation [INPUT] [FACES]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
