@@ -543,23 +543,6 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
   return std::sqrt(worst);
 }
 
-// The quads of `soup` with a corner whose scaled Jacobian (against the quad's normal) is ≤ 0.
-inline std::size_t inverted_quads(const Quad_soup& soup)
-{
-  typedef Canonical_kernel::Vector_3 Vec;
-  std::size_t count = 0;
-  auto at = [&](std::size_t i) { return Canonical_kernel::Point_3(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  for(const auto& q : soup.quads)
-  {
-    const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
-    bool inverted = false;
-    for(int c = 0; c < 4 && !inverted; ++c)
-      inverted = !(CGAL::cross_product(at(q[(c + 1) % 4]) - at(q[c]), at(q[(c + 3) % 4]) - at(q[c])) * n > 0);
-    count += inverted;
-  }
-  return count;
-}
-
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
 // patches goes to it.
 template <class SolverParameters>

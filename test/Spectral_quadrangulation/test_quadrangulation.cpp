@@ -755,6 +755,16 @@ Mesh upper_hemisphere(int levels)
   return from_soup(P, T);
 }
 
+// The quasi-dual atlas of cos 2x cos 2y (slightly tilted, so that no two values tie) on a grid
+// of the square [0, π]²: the 2 × 2 layout of its quarters (see square_with_border_is_a_grid).
+SQ::Quasi_dual_atlas square_atlas(const Mesh& m, int d)
+{
+  MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
+  msc.remove_low_valence_extrema(3);
+  msc.separate_border_saddles();
+  return SQ::Quasi_dual_atlas(msc, d);
+}
+
 BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
 {
   // The Neumann product cos 2x cos 2y on [0,π]²: extrema at the 3 × 3 points (iπ/2, jπ/2),
@@ -766,10 +776,7 @@ BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
   {
     const int N = 40;
     const Mesh m = planar_grid(N, N, pi, pi);
-    MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
-    msc.remove_low_valence_extrema(3);
-    msc.separate_border_saddles();
-    const SQ::Quasi_dual_atlas A(msc, d);
+    const SQ::Quasi_dual_atlas A = square_atlas(m, d);
     BOOST_TEST_REQUIRE(A.is_valid(), A.error());
     BOOST_TEST(A.number_of_quads() == 4u);
     BOOST_TEST(A.number_of_nodes() == 9u);
@@ -816,10 +823,7 @@ BOOST_AUTO_TEST_CASE(feature_line_becomes_a_grid_line)
   // the relaxation); without the feature none does.
   const int N = 40;
   const Mesh m = planar_grid(N, N, pi, pi);
-  MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
-  msc.remove_low_valence_extrema(3);
-  msc.separate_border_saddles();
-  const SQ::Quasi_dual_atlas A(msc, 3);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
   BOOST_TEST_REQUIRE(A.is_valid(), A.error());
   const auto G = SQ::make_layout_geometry(m);
   std::vector<std::pair<double, std::size_t>> row;
@@ -858,10 +862,7 @@ BOOST_AUTO_TEST_CASE(relaxation_untangles_a_fold)
   // neighbour: its quads are inverted; the repair rounds alone (no full round) untangle them
   const int N = 40;
   const Mesh m = planar_grid(N, N, pi, pi);
-  MSC msc(m, sample(m, [](const Point& p) { return std::cos(2 * p.x()) * std::cos(2 * p.y()) + 1e-3 * p.x() + 1.3e-3 * p.y(); }));
-  msc.remove_low_valence_extrema(3);
-  msc.separate_border_saddles();
-  const SQ::Quasi_dual_atlas A(msc, 3);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
   BOOST_TEST_REQUIRE(A.is_valid(), A.error());
   const auto G = SQ::make_layout_geometry(m);
   const SQ::Quad_soup grid = SQ::extract_quad_soup(A, SQ::compute_seamless_parameterization(A, G), G);

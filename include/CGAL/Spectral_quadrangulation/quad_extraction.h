@@ -745,6 +745,37 @@ inline Quad_soup primal_quad_soup(const Quad_soup& fine)
   return P;
 }
 
+namespace internal {
+
+// The smallest scaled Jacobian of quad k of `soup`: its corners' cross products against the
+// normal of its diagonals, over the lengths (−1 for a degenerate corner); ≤ 0 means inverted.
+inline double quad_scaled_jacobian(const Quad_soup& soup, std::size_t k)
+{
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  typedef K::Vector_3 Vec;
+  auto at = [&](std::size_t i) { return K::Point_3(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  double worst = 1;
+  const auto& q = soup.quads[k];
+  const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
+  for(int c = 0; c < 4; ++c)
+  {
+    const Vec a = at(q[(c + 1) % 4]) - at(q[c]), b = at(q[(c + 3) % 4]) - at(q[c]);
+    const double len = std::sqrt(a.squared_length() * b.squared_length() * n.squared_length());
+    worst = (std::min)(worst, len > 0 ? CGAL::cross_product(a, b) * n / len : -1.);
+  }
+  return worst;
+}
+
+// The number of inverted quads of `soup` (scaled Jacobian ≤ 0).
+inline std::size_t inverted_quads(const Quad_soup& soup)
+{
+  std::size_t count = 0;
+  for(std::size_t k = 0; k < soup.quads.size(); ++k) count += !(quad_scaled_jacobian(soup, k) > 0);
+  return count;
+}
+
+} // namespace internal
+
 /// Relaxes an extracted soup on the input surface: `iterations` rounds in which every point
 /// moves half-way to the mean of its quad-edge neighbours within its tangent plane and then
 /// back onto the closest point of the input triangles (`geometry.point` over `complex`), unless
@@ -844,19 +875,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   for(std::size_t k = 0; k < soup.quads.size(); ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  // the smallest scaled Jacobian of a quad (corners against its normal), and of the quads at point i
-  auto quad_jacobian = [&](std::size_t k) {
-    double worst = 1;
-    const auto& q = soup.quads[k];
-    const Vec n = CGAL::cross_product(at(q[2]) - at(q[0]), at(q[3]) - at(q[1]));
-    for(int c = 0; c < 4; ++c)
-    {
-      const Vec a = at(q[(c + 1) % 4]) - at(q[c]), b = at(q[(c + 3) % 4]) - at(q[c]);
-      const double len = std::sqrt(a.squared_length() * b.squared_length() * n.squared_length());
-      worst = (std::min)(worst, len > 0 ? CGAL::cross_product(a, b) * n / len : -1.);
-    }
-    return worst;
-  };
+  auto quad_jacobian = [&](std::size_t k) { return internal::quad_scaled_jacobian(soup, k); };
   auto worst_jacobian = [&](std::size_t i) {
     double worst = 1;
     for(std::size_t k : quads_at[i]) worst = (std::min)(worst, quad_jacobian(k));
