@@ -10,6 +10,9 @@
 // their side (or are fixed by arc length), every other vertex is free, so patch sides are not
 // pinned to the jagged mesh paths of the layout. Transitions are isometries, so the minimiser
 // does not depend on the home charts (Dong et al. 2006's vertex swapping is only relabelling).
+// Over a quasi-dual atlas the layout's sides are not mesh paths, so a feature cannot be tied to
+// a side; instead, where the free map runs along a feature, the feature's vertices are held on
+// the nearest grid line (internal::feature_grid_line_runs), which the output's edges then follow.
 //
 // Every face is checked for a positive signed area in its chart; when one fails, the solve is
 // repeated with clamped, then uniform weights, and the result says which weights were used and
