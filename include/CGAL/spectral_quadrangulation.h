@@ -521,6 +521,14 @@ template <class V>
 V& unwrap_visitor(std::reference_wrapper<V>& v) { return v.get(); }
 
 // The largest distance of a vertex of `tm` to the quads of `soup` (each cut along a diagonal).
+// nodes whose valence is not the regular one (4 inside, 2 on the border)
+inline std::size_t irregular_nodes(const Quasi_dual_atlas& atlas)
+{
+  std::size_t n = 0;
+  for(std::size_t i = 0; i < atlas.number_of_nodes(); ++i) n += atlas.node_valence(i) != (atlas.node(i).on_border ? 2 : 4);
+  return n;
+}
+
 inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup& soup)
 {
   typedef Canonical_kernel::Point_3 P;
@@ -716,8 +724,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   const Quasi_dual_atlas& atlas = constrained_atlas ? *constrained_atlas : *selection.atlas;
   R.patches = atlas.number_of_quads();
   R.nodes = atlas.number_of_nodes();
-  for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n)
-    R.irregular_nodes += atlas.node_valence(n) != (atlas.node(n).on_border ? 2 : 4);
+  R.irregular_nodes = irregular_nodes(atlas);
   R.seconds_selection += seconds_between(t, Clock::now());
 
   // parameterization, grid, relaxation
@@ -772,9 +779,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.feature_vertices_on_grid_lines = SA.feature_vertices_on_grid_lines;
       R.patches = used->number_of_quads();
       R.nodes = used->number_of_nodes();
-      R.irregular_nodes = 0;
-      for(std::size_t n = 0; n < used->number_of_nodes(); ++n)
-        R.irregular_nodes += used->node_valence(n) != (used->node(n).on_border ? 2 : 4);
+      R.irregular_nodes = irregular_nodes(*used);
     }
     R.vertex_distance = diagonal > 0 ? worst / diagonal : 0.;
   }

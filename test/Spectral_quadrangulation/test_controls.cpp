@@ -615,6 +615,10 @@ BOOST_AUTO_TEST_CASE(sizing_map_sets_the_density)
   const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::sizing_map(size));
   const SQ::Eigenfunction_selection S = SQ::select_eigenfunction(m, ops, 500., 8);
   BOOST_TEST_REQUIRE(bool(S.atlas));
+  // λ is set from the metric area Σ D_i (2.5 × the area here), so the eigenfunction itself has
+  // about P saddles before any simplification (from the plain area: 2.5 P, most cancelled)
+  const std::size_t raw = SQ::Morse_smale_complex<Mesh>(m, S.f).saddles().size();
+  BOOST_TEST(std::abs(double(raw) - 500.) <= 0.25 * 500., "raw saddles " << raw);
   SQ::Morse_smale_complex<Mesh> msc(m, S.field);
   msc.simplify(1.0, S.candidates[S.chosen].saddles);
   std::size_t upper = 0, lower = 0;

@@ -883,6 +883,38 @@ BOOST_AUTO_TEST_CASE(relaxation_untangles_a_fold)
   BOOST_TEST(Qm.hausdorff_relative < 1e-9);   // still on the square
 }
 
+BOOST_AUTO_TEST_CASE(relaxation_searches_where_smoothing_cannot)
+{
+  // Four quads round a point i (scaled by 0.4 about the square's centre, on the plane); its left
+  // neighbour e2 = (0.1, 0) lies right of it, so the quads are valid only for i on (0.1, 1) × {0},
+  // while the neighbours' mean (−0.225, 0) and the quads' centres' mean lie left of it: no
+  // smoothing step untangles i. The last rounds' search does, and the points stay on the plane.
+  const Mesh m = planar_grid(40, 40, pi, pi);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  SQ::Quad_soup soup;
+  const double s = 0.4;
+  auto at = [&](double x, double y) {
+    soup.points.push_back({pi / 2 + s * x, pi / 2 + s * y, 0.});
+    return soup.points.size() - 1;
+  };
+  const std::size_t i = at(0, 0), e0 = at(1, 0), c01 = at(1, 1), e1 = at(-1, 1), c12 = at(-1.5, 0.5), e2 = at(0.1, 0),
+                    c23 = at(-1.5, -0.5), e3 = at(-1, -1), c30 = at(1, -1);
+  soup.quads = {{i, e0, c01, e1}, {i, e1, c12, e2}, {i, e2, c23, e3}, {i, e3, c30, e0}};
+  BOOST_TEST_REQUIRE(SQ::compute_quad_mesh_quality(quads_of(soup)).inverted_quads == 2u);
+  SQ::Quad_soup at_mean = soup;
+  for(int k = 0; k < 2; ++k)
+    at_mean.points[i][k] = 0.25 * (soup.points[e0][k] + soup.points[e1][k] + soup.points[e2][k] + soup.points[e3][k]);
+  BOOST_TEST(SQ::compute_quad_mesh_quality(quads_of(at_mean)).inverted_quads > 0u);   // smoothing cannot
+  SQ::relax_quad_soup(soup, A.complex(), G, 3, 17);
+  const auto Qm = SQ::compute_quad_mesh_quality(quads_of(soup));
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+  BOOST_TEST(soup.points[i][0] > soup.points[e2][0]);   // i went right of e2
+  for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
+}
+
 BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
 {
   // On a square and a hemisphere: wherever the atlas is valid the output is its d × d

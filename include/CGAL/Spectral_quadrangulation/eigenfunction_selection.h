@@ -247,7 +247,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
   }
   Eigenfunction_selection S;
   const std::size_t target = static_cast<std::size_t>(std::lround(patches));
-  double sigma = eigenvalue_for_patches(ops.total_area, patches);
+  double sigma = eigenvalue_for_patches(ops.D.sum(), patches);
   double best_score = std::numeric_limits<double>::infinity();
   const double expected_border_nodes = border_length / std::sqrt(ops.total_area / patches);
   // a node met by more than 6 quads leaves long spiky quads around it (the map near it is like

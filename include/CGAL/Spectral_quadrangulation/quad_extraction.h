@@ -786,7 +786,11 @@ inline std::size_t inverted_quads(const Quad_soup& soup)
 /// whose quads are poor (smallest scaled Jacobian under ½) slides half-way to its two border
 /// neighbours' mean, back onto the input border, when that improves them; the soup border's
 /// corners (turns over 30°) stay. Then up to `repair_rounds` more rounds over the points of the
-/// quads whose scaled Jacobian is under 0.3 and of the quads around them. Points lying on an
+/// quads whose scaled Jacobian is under 0.3 and of the quads around them, and up to half as many
+/// last rounds over the corners of the quads still inverted, which search around each point (a
+/// pattern search of its tangent plane, or further slides along the border) for the position
+/// whose worst quad is best, without leaving its sheet of the surface or going more than half its
+/// mean edge from where the extraction put it. Points lying on an
 /// interior edge of `feature_polylines` (vertex paths of `complex`: where the parameterization put
 /// a grid line on a feature) stay, unless a quad at them is inverted.
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
@@ -834,23 +838,23 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   typedef std::vector<K::Segment_3>::const_iterator Segment_iterator;
   typedef CGAL::AABB_segment_primitive<K, Segment_iterator> Segment_primitive;
   typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Segment_primitive>> Segment_tree;
-  std::vector<K::Segment_3> border;
+  // the input's border edges (used by one triangle): the border points slide along them, and
+  // feature edges on them are not kept as grid lines by the relaxation
+  std::set<std::pair<std::size_t, std::size_t>> border_edges;
   {
     std::map<std::pair<std::size_t, std::size_t>, int> uses;
     for(const auto& f : complex.face_vertices)
       for(int a = 0; a < 3; ++a) ++uses[std::minmax(f[a], f[(a + 1) % 3])];
     for(const auto& [edge, n] : uses)
-      if(n == 1) border.emplace_back(point(edge.first), point(edge.second));
+      if(n == 1) border_edges.insert(edge);
   }
+  std::vector<K::Segment_3> border;
+  for(const auto& edge : border_edges) border.emplace_back(point(edge.first), point(edge.second));
   Segment_tree border_tree(border.begin(), border.end());
   if(!border.empty()) border_tree.accelerate_distance_queries();
   // points on interior feature edges (to rounding: the grid line runs along them) stay
   std::vector<char> on_feature(soup.points.size(), 0);
   {
-    std::set<std::pair<std::size_t, std::size_t>> border_edges;
-    for(const auto& f : complex.face_vertices)
-      for(int a = 0; a < 3; ++a)
-        if(!border_edges.insert(std::minmax(f[a], f[(a + 1) % 3])).second) border_edges.erase(std::minmax(f[a], f[(a + 1) % 3]));
     std::vector<K::Segment_3> features;
     for(const auto& line : feature_polylines)
       for(std::size_t i = 0; i + 1 < line.size(); ++i)
@@ -891,14 +895,22 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   // high-valence nodes, and untangling them takes more rounds than evening out the rest
   // (torus.off: Hausdorff 1.27 % → 0.97 %, knot1: 4 inverted quads → 0)
   std::vector<char> active(soup.points.size(), 1);
-  for(int it = 0; it < iterations + repair_rounds; ++it)
+  const std::vector<std::array<double, 3>> initial = soup.points;
+  // then, as many more as half the repair rounds, for what stays inverted, with the searches
+  const int search_rounds = (repair_rounds + 1) / 2;
+  for(int it = 0; it < iterations + repair_rounds + search_rounds; ++it)
   {
+    // the searches below are a last resort, after the repair rounds and only at the points of
+    // inverted quads: earlier, their max–min positions (barely valid) keep the smoothing from
+    // evening the quads out (default call: mech-holes-shark 63 → 30 inverted quads, flatmesh
+    // 13 → 2, face.off 33 → 10, cow 2 → 1; nothing else changes on issue 6's list)
+    const bool late = it >= iterations + repair_rounds;
     if(it >= iterations)
     {
       std::fill(active.begin(), active.end(), 0);
       bool poor = false;
       for(std::size_t k = 0; k < soup.quads.size(); ++k)
-        if(quad_jacobian(k) < 0.3)
+        if(late ? !(quad_jacobian(k) > 0) : quad_jacobian(k) < 0.3)
         {
           poor = true;
           for(std::size_t v : soup.quads[k]) active[v] = 1;
@@ -906,7 +918,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       if(!poor) break;
       std::vector<char> ring(active);   // and the ring of quads around them
       for(const auto& q : soup.quads)
-        if(active[q[0]] || active[q[1]] || active[q[2]] || active[q[3]])
+        if(!late && (active[q[0]] || active[q[1]] || active[q[2]] || active[q[3]]))
           for(std::size_t v : q) ring[v] = 1;
       active.swap(ring);
     }
@@ -922,9 +934,26 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
         const double before = worst_jacobian(i);
         if(before >= 0.5) continue;
         const std::array<double, 3> old = soup.points[i];
-        const P x = border_tree.closest_point(p + 0.25 * (u + v));
-        soup.points[i] = {x.x(), x.y(), x.z()};
-        if(!(worst_jacobian(i) > before)) soup.points[i] = old;
+        double best = before;
+        std::array<double, 3> chosen = old;
+        auto consider = [&](const P& y) {
+          const P x = border_tree.closest_point(y);
+          // not onto another border loop across a slot
+          if((x - y).squared_length() > 0.25 * (y - p).squared_length()) return;
+          soup.points[i] = {x.x(), x.y(), x.z()};
+          const double w = worst_jacobian(i);
+          if(w > best) { best = w; chosen = soup.points[i]; }
+        };
+        consider(p + 0.25 * (u + v));
+        // an inverted quad at it: slide further, towards either neighbour (a border node met by
+        // many quads leaves folded fans that the half-way step does not open)
+        if(late && best <= 0)
+          for(double t : {0.1, 0.2, 0.35})
+          {
+            consider(p + t * u);
+            consider(p + t * v);
+          }
+        soup.points[i] = chosen;
         continue;
       }
       if(neighbours[i].empty()) continue;
@@ -955,11 +984,48 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       }
       double best = -std::numeric_limits<double>::infinity();
       std::array<double, 3> chosen = old;
-      for(const P& x : tries)
-      {
+      auto consider = [&](const P& x) {
         soup.points[i] = {x.x(), x.y(), x.z()};
         const double w = worst_jacobian(i);
         if(w > best) { best = w; chosen = soup.points[i]; }
+      };
+      for(const P& x : tries) consider(x);
+      // still inverted: a pattern search of the tangent plane for the position that makes the
+      // worst quad at the point best (max–min), on circles of shrinking radius around the best
+      // so far (the smoothing steps above only look along the neighbours' mean)
+      if(late && before <= 0 && !(best > 0))
+      {
+        const Vec any = std::abs(n.x()) < 0.6 ? Vec(1, 0, 0) : Vec(0, 1, 0);
+        Vec e1 = CGAL::cross_product(n, any);
+        e1 = e1 / std::sqrt(e1.squared_length());
+        const Vec e2 = CGAL::cross_product(n, e1);
+        // and not far from where the extraction put it, nor onto a face turned away from its
+        // first one (step by step, the search could walk round a sharp edge: mech-holes-shark)
+        const P start(initial[i][0], initial[i][1], initial[i][2]);
+        const auto first = tree.closest_point_and_primitive(start);
+        Vec start_normal = CGAL::normal(first.second->vertex(0), first.second->vertex(1), first.second->vertex(2));
+        start_normal = start_normal / std::sqrt((std::max)(start_normal.squared_length(), 1e-300));
+        double reach = 0;
+        for(std::size_t j : neighbours[i]) reach += std::sqrt((at(j) - p).squared_length());
+        reach /= static_cast<double>(neighbours[i].size());
+        for(double r : {0.5, 0.25, 0.125, 0.0625})
+        {
+          const P centre(chosen[0], chosen[1], chosen[2]);
+          for(int k = 0; k < 12; ++k)
+          {
+            const double a = CGAL_PI * k / 6;
+            const P y = centre + r * reach * (std::cos(a) * e1 + std::sin(a) * e2);
+            // only onto the same sheet: near the tangent plane's point, on a triangle facing
+            // the same way (thin walls: the closest point may be on the other side)
+            const auto onto = tree.closest_point_and_primitive(y);
+            const Vec m = CGAL::normal(onto.second->vertex(0), onto.second->vertex(1), onto.second->vertex(2));
+            if((onto.first - y).squared_length() > CGAL::square(0.5 * r * reach) ||
+               !(m * n > 0.9 * std::sqrt(m.squared_length())) || !(m * start_normal > 0.9 * std::sqrt(m.squared_length())) ||
+               (onto.first - start).squared_length() > 0.25 * reach * reach)
+              continue;
+            consider(onto.first);
+          }
+        }
       }
       // a move that makes a quad at the point worse is not taken
       soup.points[i] = best < (std::min)(before, 0.5) ? old : chosen;
