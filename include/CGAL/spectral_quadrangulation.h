@@ -54,6 +54,7 @@
 #include <cstddef>
 #include <limits>
 #include <optional>
+#include <queue>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -87,6 +88,7 @@ struct Quadrangulation_report
   double orientation_energy = 0, alignment_energy = 0, residual_energy = 0; ///< of the field used
   std::size_t direction_singularities = 0;    ///< of the automatic cross field
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
+  std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
   double vertex_distance = 0;                 ///< largest distance of an input vertex to the quads / bounding-box diagonal
   double seconds_operators = 0, seconds_direction_field = 0, seconds_eigenfunctions = 0, seconds_selection = 0,
          seconds_constrained = 0, seconds_parameterization = 0, seconds_extraction = 0, seconds_total = 0;
@@ -529,13 +531,13 @@ inline std::size_t irregular_nodes(const Quasi_dual_atlas& atlas)
   return n;
 }
 
-inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup& soup)
+inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad_soup& soup)
 {
   typedef Canonical_kernel::Point_3 P;
   typedef std::vector<Canonical_kernel::Triangle_3>::const_iterator Iterator;
   typedef CGAL::AABB_triangle_primitive<Canonical_kernel, Iterator> Primitive;
   typedef CGAL::AABB_tree<CGAL::AABB_traits<Canonical_kernel, Primitive>> Tree;
-  if(soup.quads.empty()) return std::numeric_limits<double>::infinity();
+  if(soup.quads.empty()) return std::vector<double>(num_vertices(tm), std::numeric_limits<double>::infinity());
   std::vector<Canonical_kernel::Triangle_3> triangles;
   triangles.reserve(2 * soup.quads.size());
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
@@ -546,9 +548,44 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
   }
   Tree tree(triangles.begin(), triangles.end());
   tree.accelerate_distance_queries();
-  double worst = 0;
-  for(auto v : vertices(tm)) worst = (std::max)(worst, CGAL::to_double(tree.squared_distance(tm.point(v))));
-  return std::sqrt(worst);
+  std::vector<double> distance;
+  distance.reserve(num_vertices(tm));
+  for(auto v : vertices(tm)) distance.push_back(std::sqrt(CGAL::to_double(tree.squared_distance(tm.point(v)))));
+  return distance;
+}
+
+inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup& soup)
+{
+  const std::vector<double> distance = vertex_distances(tm, soup);
+  return distance.empty() ? 0. : *std::max_element(distance.begin(), distance.end());
+}
+
+// The vertices within `radius` (along mesh edges) of a vertex farther than `far` from the quads:
+// the parts of the surface the layout cut off, and a margin round them.
+inline std::vector<char> near_cut_off_parts(const Canonical_mesh& tm, const std::vector<double>& distance, double far, double radius)
+{
+  typedef Canonical_mesh::Vertex_index Vertex;
+  std::vector<double> reach(num_vertices(tm), std::numeric_limits<double>::infinity());
+  typedef std::pair<double, std::size_t> Item;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for(std::size_t v = 0; v < distance.size(); ++v)
+    if(distance[v] > far) { reach[v] = 0; queue.push({0., v}); }
+  while(!queue.empty())
+  {
+    const auto [r, v] = queue.top();
+    queue.pop();
+    if(r > reach[v]) continue;
+    const Vertex x(static_cast<Canonical_mesh::size_type>(v));
+    for(auto h : halfedges_around_target(halfedge(x, tm), tm))
+    {
+      const std::size_t w = std::size_t(source(h, tm));
+      const double rw = r + std::sqrt(CGAL::to_double(CGAL::squared_distance(tm.point(x), tm.point(source(h, tm)))));
+      if(rw <= radius && rw < reach[w]) { reach[w] = rw; queue.push({rw, w}); }
+    }
+  }
+  std::vector<char> keep(reach.size(), 0);
+  for(std::size_t v = 0; v < reach.size(); ++v) keep[v] = reach[v] <= radius;
+  return keep;
 }
 
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
@@ -747,6 +784,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // same chain, until one is within 1 %; the nearest without more inverted quads is kept
   // (elephant's eight candidates range 2.9–11 %)
   const Quasi_dual_atlas* used = &atlas;
+  const Eigen::VectorXd* used_field = &selection.field;
   std::optional<Quasi_dual_atlas> alternative_atlas;
   {
     const CGAL::Bbox_3 box = Polygon_mesh_processing::bbox(tm);
@@ -772,6 +810,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       out = std::move(soup);
       alternative_atlas = std::move(A);
       used = &*alternative_atlas;
+      used_field = &alternative.field;
       R.candidate = alternative.chosen;
       R.eigenvalue = alternative.eigenvalue;
       R.e_square = alternative.e_square;
@@ -780,6 +819,48 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.patches = used->number_of_quads();
       R.nodes = used->number_of_nodes();
       R.irregular_nodes = irregular_nodes(*used);
+    }
+    // still a part cut off (cow's legs, no candidate keeps them): on a thin tube every extremum
+    // meets two saddles, and the removal of such extrema left the tube inside one patch; those
+    // within a patch side of the input vertices still over 0.5 % of the diagonal away are kept,
+    // and the layout goes through the chain once more
+    // (twice at most: the marks grow from what the last pass still cut off)
+    std::vector<char> keep;
+    for(int pass = 0; pass < 2 && !constrained_atlas && worst > 0.02 * diagonal; ++pass)
+    {
+      check_stop(Quadrangulation_stage::extraction, false);
+      const std::vector<char> more =
+        near_cut_off_parts(tm, vertex_distances(tm, out), 0.005 * diagonal, std::sqrt(ops.total_area / patches));
+      keep.resize(more.size(), 0);
+      for(std::size_t v = 0; v < more.size(); ++v) keep[v] = keep[v] || more[v];
+      Morse_smale_complex<Canonical_mesh> msc = simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep);
+      Quasi_dual_atlas A(msc, d);
+      if(A.is_valid())
+      {
+        const Seamless_parameterization SA = compute_seamless_parameterization(A, G, grid_lines, true, snp);
+        Quad_soup soup = extract_quad_soup(A, SA, G);
+        relax_quad_soup(soup, A.complex(), G, 3, 17, grid_lines);
+        const double w = largest_vertex_distance(tm, soup);
+        const std::size_t k = inverted_quads(soup);
+        // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
+        if(w < 0.75 * worst && k <= inverted + 1 + soup.quads.size() / 1000)
+        {
+          worst = w;
+          inverted = k;
+          out = std::move(soup);
+          alternative_atlas = std::move(A);
+          used = &*alternative_atlas;
+          R.parameterization_folds = SA.flipped_faces;
+          R.feature_vertices_on_grid_lines = SA.feature_vertices_on_grid_lines;
+          R.patches = used->number_of_quads();
+          R.nodes = used->number_of_nodes();
+          R.irregular_nodes = irregular_nodes(*used);
+          R.thin_part_extrema = 0;
+          for(std::size_t n = 0; n < used->number_of_nodes(); ++n) R.thin_part_extrema += used->node_valence(n) == 2 && !used->node(n).on_border;
+        }
+        else break;
+      }
+      else break;
     }
     R.vertex_distance = diagonal > 0 ? worst / diagonal : 0.;
   }
@@ -824,6 +905,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;
   R.feature_corners += P.feature_corners;
   R.alternatives_tried += P.alternatives_tried;
+  R.thin_part_extrema += P.thin_part_extrema;
   R.vertex_distance = (std::max)(R.vertex_distance, P.vertex_distance);
   R.direction_singularities += P.direction_singularities;
   R.orientation_energy += P.orientation_energy;

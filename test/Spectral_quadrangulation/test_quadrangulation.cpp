@@ -1321,6 +1321,14 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     BOOST_TEST(Qm.closed == closed, name);
     BOOST_TEST(Qm.euler_characteristic == long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces()), name);
     BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
+    // cow: no candidate keeps the legs (the extrema along a thin tube meet two saddles each and
+    // were removed); kept near the cut-off parts, the hooves are within 10 % of the diagonal
+    // (13.8 % when the legs were cut)
+    if(std::string(name) == "cow")
+    {
+      BOOST_TEST(R.thin_part_extrema > 0u);
+      BOOST_TEST(R.vertex_distance < 0.1);
+    }
     if(std::string(name) == "knot1")
     {
       BOOST_TEST(Qm.inverted_quads == 0u);

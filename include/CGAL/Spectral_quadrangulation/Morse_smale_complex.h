@@ -565,9 +565,18 @@ public:
   /// arcs of lowest persistence whose cancellation is legal (interior only). Repeated until none
   /// is left that can be cancelled; returns the number of cancellations. Extrema on the border
   /// (border minima, maxima of border saddles) are kept: a corner of valence one or two is right
-  /// there.
-  std::size_t remove_low_valence_extrema(std::size_t min_valence = 3)
+  /// there. So are extrema of valence two on a vertex marked in `keep` (indexed by vertex; a
+  /// maximum by any vertex of its face): on a thin tube every extremum meets two saddles, and
+  /// cancelling them all leaves the tube inside one patch, which the grid then cuts off.
+  std::size_t remove_low_valence_extrema(std::size_t min_valence = 3, const std::vector<char>& keep = {})
   {
+    auto kept = [&](bool ascending, std::size_t x) {
+      if(keep.empty()) return false;
+      if(!ascending) return x < keep.size() && keep[x] != 0;
+      for(std::size_t v : complex_.face_vertices[x])
+        if(v < keep.size() && keep[v] != 0) return true;
+      return false;
+    };
     internal::Stopwatch clock;
     std::size_t removed = 0;
     for(std::size_t round = 0; round < 4 * saddles_.size() + 4; ++round)
@@ -585,6 +594,7 @@ public:
         if(arc_saddles.size() >= min_valence || touched.count(x + (ascending ? complex_.number_of_vertices() : 0))) continue;
         if(!ascending && is_border_vertex(x)) continue;
         if(ascending && border_maxima.count(x)) continue;
+        if(arc_saddles.size() == 2 && kept(ascending, x)) continue;
         bool found = false;
         double best = 0;
         Separatrix best_path;

@@ -152,17 +152,18 @@ std::size_t layout_patches(const Morse_smale_complex<TriangleMesh>& msc)
 // The complex of f cancelled down to about `target` patches, without extrema of valence < 3 nor
 // maxima reached by two border saddles; as the removal takes saddles too (and border saddles
 // make no patch), a complex left more than 10 % short is built again with the shortfall added
-// to the target (twice at most).
+// to the target (twice at most). Extrema of valence two on vertices marked in `keep` stay (see
+// Morse_smale_complex::remove_low_valence_extrema).
 template <class TriangleMesh, class NamedParameters>
 Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
-                                                     const NamedParameters& np)
+                                                     const NamedParameters& np, const std::vector<char>& keep = {})
 {
   std::size_t aim = target;
   for(int round = 0;; ++round)
   {
     Morse_smale_complex<TriangleMesh> msc(tm, f, np);
     msc.simplify(1.0, aim);
-    msc.remove_low_valence_extrema(3);
+    msc.remove_low_valence_extrema(3, keep);
     msc.separate_border_saddles();
     const std::size_t patches = layout_patches(msc);
     if(10 * patches >= 9 * target || round == 2) return msc;
