@@ -522,7 +522,6 @@ V& unwrap_visitor(V& v) { return v; }
 template <class V>
 V& unwrap_visitor(std::reference_wrapper<V>& v) { return v.get(); }
 
-// The largest distance of a vertex of `tm` to the quads of `soup` (each cut along a diagonal).
 // nodes whose valence is not the regular one (4 inside, 2 on the border)
 inline std::size_t irregular_nodes(const Quasi_dual_atlas& atlas)
 {
@@ -554,6 +553,7 @@ inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad
   return distance;
 }
 
+// The largest distance of a vertex of `tm` to the quads of `soup` (each cut along a diagonal).
 inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup& soup)
 {
   const std::vector<double> distance = vertex_distances(tm, soup);
@@ -586,6 +586,54 @@ inline std::vector<char> near_cut_off_parts(const Canonical_mesh& tm, const std:
   std::vector<char> keep(reach.size(), 0);
   for(std::size_t v = 0; v < reach.size(); ++v) keep[v] = reach[v] <= radius;
   return keep;
+}
+
+// The interior nodes of valence two of `atlas` whose extremum is marked in `keep` (the rule of
+// Morse_smale_complex::remove_low_valence_extrema: a minimum's vertex, any vertex of a maximum's face).
+inline std::size_t kept_valence_two_nodes(const Quasi_dual_atlas& atlas, const std::vector<char>& keep)
+{
+  auto marked = [&](std::size_t v) { return v < keep.size() && keep[v] != 0; };
+  std::size_t n = 0;
+  for(std::size_t i = 0; i < atlas.number_of_nodes(); ++i)
+  {
+    const auto& node = atlas.node(i);
+    if(atlas.node_valence(i) != 2 || node.on_border) continue;
+    bool kept = !node.maximum && marked(node.extremum);
+    if(node.maximum)
+      for(std::size_t v : atlas.complex().face_vertices[node.extremum]) kept = kept || marked(v);
+    n += kept;
+  }
+  return n;
+}
+
+// The end of the chain for one layout: its grid relaxed on the input, with the two figures the
+// pipeline compares layouts by (the farthest input vertex, the inverted quads).
+struct Layout_trial
+{
+  Quad_soup soup;
+  double distance = 0;
+  std::size_t inverted = 0;
+  std::size_t folds = 0, feature_vertices_on_grid_lines = 0;
+};
+
+inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_atlas& A, const Seamless_parameterization& S,
+                                   const Layout_geometry& G, const std::vector<std::vector<std::size_t>>& grid_lines)
+{
+  Layout_trial T;
+  T.soup = extract_quad_soup(A, S, G);
+  relax_quad_soup(T.soup, A.complex(), G, 3, 17, grid_lines);
+  T.distance = largest_vertex_distance(tm, T.soup);
+  T.inverted = inverted_quads(T.soup);
+  T.folds = S.flipped_faces;
+  T.feature_vertices_on_grid_lines = S.feature_vertices_on_grid_lines;
+  return T;
+}
+
+template <class SolverParameters>
+Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_atlas& A, const Layout_geometry& G,
+                            const std::vector<std::vector<std::size_t>>& grid_lines, const SolverParameters& snp)
+{
+  return relaxed_layout(tm, A, compute_seamless_parameterization(A, G, grid_lines, true, snp), G, grid_lines);
 }
 
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
@@ -771,14 +819,11 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   const std::vector<std::vector<std::size_t>> no_lines;
   const std::vector<std::vector<std::size_t>>& grid_lines = align ? lines.polylines : no_lines;
   const Seamless_parameterization S = compute_seamless_parameterization(atlas, G, grid_lines, true, snp);
-  R.parameterization_folds = S.flipped_faces;
-  R.feature_vertices_on_grid_lines = S.feature_vertices_on_grid_lines;
   R.seconds_parameterization = S.seconds;
   end_stage(Quadrangulation_stage::parameterization, R.seconds_parameterization);
   begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
-  out = extract_quad_soup(atlas, S, G);
-  relax_quad_soup(out, atlas.complex(), G, 3, 17, grid_lines);
+  Layout_trial best = relaxed_layout(tm, atlas, S, G, grid_lines);
   // quads that leave input vertices more than 2 % of the diagonal away (the end of a thin part
   // squeezed into a patch's corner: no node there) → the selection's next candidates through the
   // same chain, until one is within 1 %; the nearest without more inverted quads is kept
@@ -786,84 +831,57 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   const Quasi_dual_atlas* used = &atlas;
   const Eigen::VectorXd* used_field = &selection.field;
   std::optional<Quasi_dual_atlas> alternative_atlas;
+  auto adopt = [&](Layout_trial&& T, Quasi_dual_atlas&& A) {
+    best = std::move(T);
+    alternative_atlas = std::move(A);
+    used = &*alternative_atlas;
+    R.patches = used->number_of_quads();
+    R.nodes = used->number_of_nodes();
+    R.irregular_nodes = irregular_nodes(*used);
+  };
+  const CGAL::Bbox_3 box = Polygon_mesh_processing::bbox(tm);
+  const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
+                                    CGAL::square(box.zmax() - box.zmin()));
+  for(const auto& alternative : selection.alternatives)
   {
-    const CGAL::Bbox_3 box = Polygon_mesh_processing::bbox(tm);
-    const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
-                                      CGAL::square(box.zmax() - box.zmin()));
-    double worst = largest_vertex_distance(tm, out);
-    std::size_t inverted = worst > 0.02 * diagonal ? inverted_quads(out) : 0;
-    for(const auto& alternative : selection.alternatives)
-    {
-      if(constrained_atlas || !(worst > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal)) break;
-      check_stop(Quadrangulation_stage::extraction, false);
-      Quasi_dual_atlas A(simplified_complex(tm, alternative.field, static_cast<std::size_t>(std::lround(patches)), snp), d);
-      ++R.alternatives_tried;
-      if(!A.is_valid()) continue;
-      const Seamless_parameterization SA = compute_seamless_parameterization(A, G, grid_lines, true, snp);
-      Quad_soup soup = extract_quad_soup(A, SA, G);
-      relax_quad_soup(soup, A.complex(), G, 3, 17, grid_lines);
-      const double w = largest_vertex_distance(tm, soup);
-      const std::size_t k = inverted_quads(soup);
-      if(!(w < worst) || k > inverted) continue;
-      worst = w;
-      inverted = k;
-      out = std::move(soup);
-      alternative_atlas = std::move(A);
-      used = &*alternative_atlas;
-      used_field = &alternative.field;
-      R.candidate = alternative.chosen;
-      R.eigenvalue = alternative.eigenvalue;
-      R.e_square = alternative.e_square;
-      R.parameterization_folds = SA.flipped_faces;
-      R.feature_vertices_on_grid_lines = SA.feature_vertices_on_grid_lines;
-      R.patches = used->number_of_quads();
-      R.nodes = used->number_of_nodes();
-      R.irregular_nodes = irregular_nodes(*used);
-    }
-    // still a part cut off (cow's legs, no candidate keeps them): on a thin tube every extremum
-    // meets two saddles, and the removal of such extrema left the tube inside one patch; those
-    // within a patch side of the input vertices still over 0.5 % of the diagonal away are kept,
-    // and the layout goes through the chain once more
-    // (twice at most: the marks grow from what the last pass still cut off)
-    std::vector<char> keep;
-    for(int pass = 0; pass < 2 && !constrained_atlas && worst > 0.02 * diagonal; ++pass)
-    {
-      check_stop(Quadrangulation_stage::extraction, false);
-      const std::vector<char> more =
-        near_cut_off_parts(tm, vertex_distances(tm, out), 0.005 * diagonal, std::sqrt(ops.total_area / patches));
-      keep.resize(more.size(), 0);
-      for(std::size_t v = 0; v < more.size(); ++v) keep[v] = keep[v] || more[v];
-      Morse_smale_complex<Canonical_mesh> msc = simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep);
-      Quasi_dual_atlas A(msc, d);
-      if(A.is_valid())
-      {
-        const Seamless_parameterization SA = compute_seamless_parameterization(A, G, grid_lines, true, snp);
-        Quad_soup soup = extract_quad_soup(A, SA, G);
-        relax_quad_soup(soup, A.complex(), G, 3, 17, grid_lines);
-        const double w = largest_vertex_distance(tm, soup);
-        const std::size_t k = inverted_quads(soup);
-        // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
-        if(w < 0.75 * worst && k <= inverted + 1 + soup.quads.size() / 1000)
-        {
-          worst = w;
-          inverted = k;
-          out = std::move(soup);
-          alternative_atlas = std::move(A);
-          used = &*alternative_atlas;
-          R.parameterization_folds = SA.flipped_faces;
-          R.feature_vertices_on_grid_lines = SA.feature_vertices_on_grid_lines;
-          R.patches = used->number_of_quads();
-          R.nodes = used->number_of_nodes();
-          R.irregular_nodes = irregular_nodes(*used);
-          R.thin_part_extrema = 0;
-          for(std::size_t n = 0; n < used->number_of_nodes(); ++n) R.thin_part_extrema += used->node_valence(n) == 2 && !used->node(n).on_border;
-        }
-        else break;
-      }
-      else break;
-    }
-    R.vertex_distance = diagonal > 0 ? worst / diagonal : 0.;
+    if(constrained_atlas || !(best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal)) break;
+    check_stop(Quadrangulation_stage::extraction, false);
+    Quasi_dual_atlas A(simplified_complex(tm, alternative.field, static_cast<std::size_t>(std::lround(patches)), snp), d);
+    ++R.alternatives_tried;
+    if(!A.is_valid()) continue;
+    Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
+    if(!(T.distance < best.distance) || T.inverted > best.inverted) continue;
+    adopt(std::move(T), std::move(A));
+    used_field = &alternative.field;
+    R.candidate = alternative.chosen;
+    R.eigenvalue = alternative.eigenvalue;
+    R.e_square = alternative.e_square;
   }
+  // still a part cut off (cow's legs, no candidate keeps them): on a thin tube every extremum
+  // meets two saddles, and the removal of such extrema left the tube inside one patch; those
+  // within a patch side of the input vertices still over 0.5 % of the diagonal away are kept,
+  // and the layout goes through the chain once more
+  // (twice at most: the marks grow from what the last pass still cut off)
+  std::vector<char> keep;
+  for(int pass = 0; pass < 2 && !constrained_atlas && best.distance > 0.02 * diagonal; ++pass)
+  {
+    check_stop(Quadrangulation_stage::extraction, false);
+    const std::vector<char> more =
+      near_cut_off_parts(tm, vertex_distances(tm, best.soup), 0.005 * diagonal, std::sqrt(ops.total_area / patches));
+    keep.resize(more.size(), 0);
+    for(std::size_t v = 0; v < more.size(); ++v) keep[v] = keep[v] || more[v];
+    Quasi_dual_atlas A(simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep), d);
+    if(!A.is_valid()) break;
+    Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
+    // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
+    if(!(T.distance < 0.75 * best.distance) || T.inverted > best.inverted + 1 + T.soup.quads.size() / 1000) break;
+    adopt(std::move(T), std::move(A));
+    R.thin_part_extrema = kept_valence_two_nodes(*used, keep);
+  }
+  R.parameterization_folds = best.folds;
+  R.feature_vertices_on_grid_lines = best.feature_vertices_on_grid_lines;
+  R.vertex_distance = diagonal > 0 ? best.distance / diagonal : 0.;
+  out = std::move(best.soup);
   if(o.primal)
   {
     R.patches = out.side_points.size();   // a primal cell per quasi-dual side
