@@ -33,6 +33,7 @@
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
@@ -89,7 +90,7 @@ struct Quadrangulation_report
   std::size_t direction_singularities = 0;    ///< of the automatic cross field
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
   std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
-  double vertex_distance = 0;                 ///< largest distance of an input vertex to the quads / bounding-box diagonal
+  double vertex_distance = 0;                 ///< largest distance between the input and the quads, either way (input vertices; quad centres and edge midpoints) / bounding-box diagonal
   double seconds_operators = 0, seconds_direction_field = 0, seconds_eigenfunctions = 0, seconds_selection = 0,
          seconds_constrained = 0, seconds_parameterization = 0, seconds_extraction = 0, seconds_total = 0;
 };
@@ -560,6 +561,27 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
   return distance.empty() ? 0. : *std::max_element(distance.begin(), distance.end());
 }
 
+// The largest distance to `tm` of the quads of `soup`, from their centres and edge midpoints (a
+// quad bridging a gap, or a long edge from a node of high valence cutting under a bulge, leaves
+// every input vertex near it and is only seen from this side).
+inline double largest_quad_distance(const Canonical_mesh& tm, const Quad_soup& soup)
+{
+  typedef CGAL::AABB_face_graph_triangle_primitive<Canonical_mesh> Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<Canonical_kernel, Primitive>> Tree;
+  if(soup.quads.empty()) return 0.;
+  Tree tree(faces(tm).first, faces(tm).second, tm);
+  tree.accelerate_distance_queries();
+  auto at = [&](std::size_t i) { return Canonical_kernel::Point_3(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  double far = 0;
+  for(const auto& q : soup.quads)
+  {
+    far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]), at(q[3])))));
+    for(int a = 0; a < 4; ++a)
+      far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(q[a]), at(q[(a + 1) % 4])))));
+  }
+  return std::sqrt(far);
+}
+
 // The vertices within `radius` (along mesh edges) of a vertex farther than `far` from the quads:
 // the parts of the surface the layout cut off, and a margin round them.
 inline std::vector<char> near_cut_off_parts(const Canonical_mesh& tm, const std::vector<double>& distance, double far, double radius)
@@ -622,7 +644,7 @@ inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_at
   Layout_trial T;
   T.soup = extract_quad_soup(A, S, G);
   relax_quad_soup(T.soup, A.complex(), G, 3, 17, grid_lines);
-  T.distance = largest_vertex_distance(tm, T.soup);
+  T.distance = (std::max)(largest_vertex_distance(tm, T.soup), largest_quad_distance(tm, T.soup));
   T.inverted = inverted_quads(T.soup);
   T.folds = S.flipped_faces;
   T.feature_vertices_on_grid_lines = S.feature_vertices_on_grid_lines;
@@ -870,13 +892,26 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       near_cut_off_parts(tm, vertex_distances(tm, best.soup), 0.005 * diagonal, std::sqrt(ops.total_area / patches));
     keep.resize(more.size(), 0);
     for(std::size_t v = 0; v < more.size(); ++v) keep[v] = keep[v] || more[v];
-    Quasi_dual_atlas A(simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep), d);
-    if(!A.is_valid()) break;
-    Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
-    // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
-    if(!(T.distance < 0.75 * best.distance) || T.inverted > best.inverted + 1 + T.soup.quads.size() / 1000) break;
-    adopt(std::move(T), std::move(A));
-    R.thin_part_extrema = kept_valence_two_nodes(*used, keep);
+    // the marked extrema kept from the removal of valence two, and also from the persistence
+    // order (on a thin tube the pairs are low: cow's tail kept 3 of its 26 critical points);
+    // the nearer of the two is kept (elephant is better without the second, cow with it)
+    bool improved = false;
+    const double before = best.distance;
+    const std::size_t inverted_before = best.inverted;
+    for(bool keep_pairs : {false, true})
+    {
+      Quasi_dual_atlas A(simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep, keep_pairs), d);
+      if(!A.is_valid()) continue;
+      Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
+      // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
+      if(!(T.distance < 0.75 * before) || !(T.distance < best.distance) ||
+         T.inverted > inverted_before + 1 + T.soup.quads.size() / 1000)
+        continue;
+      adopt(std::move(T), std::move(A));
+      R.thin_part_extrema = kept_valence_two_nodes(*used, keep);
+      improved = true;
+    }
+    if(!improved) break;
   }
   R.parameterization_folds = best.folds;
   R.feature_vertices_on_grid_lines = best.feature_vertices_on_grid_lines;

@@ -667,6 +667,47 @@ BOOST_AUTO_TEST_CASE(low_valence_extrema_are_removed)
   }
 }
 
+BOOST_AUTO_TEST_CASE(marked_extrema_survive_the_persistence_order)
+{
+  // simplify(…, keep) cancels no extremum on a marked vertex (a maximum: any vertex of its face),
+  // whatever its persistence, and still reaches the saddle count asked by cancelling elsewhere
+  std::mt19937 rng(17);
+  for(int trial = 0; trial < 4; ++trial)
+  {
+    const Mesh m = trial % 2 ? torus(80, 40) : unit_sphere(4);
+    // a random smooth field and a finer wave, for enough critical points in the marked part
+    const Eigen::VectorXd f = random_field(m, rng, 8) + sample(m, [](const Point& p) {
+                                return 0.5 * std::cos(9 * p.x()) * std::cos(8 * p.y()) * std::cos(7 * p.z());
+                              });
+    MSC raw(m, f);
+    std::vector<char> keep(m.number_of_vertices(), 0);
+    for(auto v : m.vertices()) keep[v] = m.point(v).z() > 0;   // the upper half
+    auto marked_extrema = [&](const MSC& c) {
+      std::set<std::pair<bool, std::size_t>> x;
+      for(std::size_t v : c.minima())
+        if(keep[v]) x.insert({false, v});
+      for(std::size_t t : c.maxima())
+        for(std::size_t v : c.triangle_complex().face_vertices[t])
+          if(keep[v]) x.insert({true, t});
+      return x;
+    };
+    const auto before = marked_extrema(raw);
+    BOOST_TEST_MESSAGE("trial " << trial << ": " << before.size() << " marked extrema of " << raw.minima().size() + raw.maxima().size());
+    BOOST_TEST_REQUIRE(before.size() > 4u);
+    const std::size_t target = raw.saddles().size() / 4;
+    MSC kept(m, f), plain(m, f);
+    kept.simplify(1.0, target, keep);
+    plain.simplify(1.0, target);
+    BOOST_TEST(kept.check_invariants().empty(), kept.check_invariants());
+    BOOST_TEST(kept.saddles().size() < raw.saddles().size());
+    BOOST_TEST(kept.saddles().size() <= target + before.size());   // a marked extremum holds one saddle at most
+    const auto after = marked_extrema(kept);
+    BOOST_TEST(after.size() == before.size());
+    for(const auto& x : before) BOOST_TEST(after.count(x) == 1u);
+    BOOST_TEST(marked_extrema(plain).size() < before.size());   // without the marks they go
+  }
+}
+
 BOOST_AUTO_TEST_CASE(random_fields_give_closed_quad_meshes)
 {
   // Whatever the separatrices do (merge, pinch cells to nothing), the atlas is a closed quad
@@ -1322,17 +1363,21 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     BOOST_TEST(Qm.euler_characteristic == long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces()), name);
     BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
     // cow: no candidate keeps the legs (the extrema along a thin tube meet two saddles each and
-    // were removed); kept near the cut-off parts, the hooves are within 10 % of the diagonal
-    // (13.8 % when the legs were cut)
+    // were removed); kept near the cut-off parts, from the removal and from the persistence
+    // order, the hooves and the tail are within 4 % of the diagonal (13.8 % when the legs were
+    // cut, 8.9 % with the tail cut)
     if(std::string(name) == "cow")
     {
       BOOST_TEST(R.thin_part_extrema > 0u);
-      BOOST_TEST(R.vertex_distance < 0.1);
+      BOOST_TEST(R.vertex_distance < 0.04);
+      BOOST_TEST(Qm.hausdorff_relative < 0.04);
     }
+    // knot1: its nodes of valence six and more left long edges cutting under the tube (2.9 %)
+    // until the relaxation repaired stretched quads too
     if(std::string(name) == "knot1")
     {
       BOOST_TEST(Qm.inverted_quads == 0u);
-      BOOST_TEST(Qm.hausdorff_relative < 0.04);
+      BOOST_TEST(Qm.hausdorff_relative < 0.02);
     }
     // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next
     // candidates are taken through the chain and the nearest kept

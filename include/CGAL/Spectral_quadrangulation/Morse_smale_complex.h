@@ -440,6 +440,16 @@ private:
 
   // The legal cancellation of saddle e with an extremum of its `ascending` side of least
   // persistence: the extremum is joined to e by exactly one separatrix. False if none is legal.
+  // whether extremum x (a minimum's vertex, or a maximum's face: any of its vertices) is marked in `keep`
+  bool is_marked(bool ascending, std::size_t x, const std::vector<char>& keep) const
+  {
+    if(keep.empty()) return false;
+    if(!ascending) return x < keep.size() && keep[x] != 0;
+    for(std::size_t v : complex_.face_vertices[x])
+      if(v < keep.size() && keep[v] != 0) return true;
+    return false;
+  }
+
   bool cancellation_candidate(std::size_t e, bool ascending, double& persistence, Separatrix& path) const
   {
     // On a border the cancellation must be one of the doubled surface: a border saddle has a
@@ -511,10 +521,11 @@ public:
   /// Persistence simplification: legal saddle–extremum cancellations in increasing order of
   /// persistence |f(saddle) − f(extremum)|, while the persistence is below
   /// `persistence_threshold` × (max f − min f) and there are more than `target_saddles`
-  /// saddles. Only cancellations of the mirrored double are made on a border. Separatrices are
-  /// rebuilt (cells on next use); returns the cancelled persistences, in the (non-decreasing)
-  /// order of cancellation.
-  std::vector<double> simplify(double persistence_threshold, std::size_t target_saddles = 0)
+  /// saddles. Only cancellations of the mirrored double are made on a border, and none of an
+  /// extremum marked in `keep` (indexed by vertex; a maximum by any vertex of its face).
+  /// Separatrices are rebuilt (cells on next use); returns the cancelled persistences, in the
+  /// (non-decreasing) order of cancellation.
+  std::vector<double> simplify(double persistence_threshold, std::size_t target_saddles = 0, const std::vector<char>& keep = {})
   {
     if(!(persistence_threshold >= 0) || !std::isfinite(persistence_threshold))
       internal::throw_invalid_input("the persistence threshold must be finite and non-negative");
@@ -544,6 +555,7 @@ public:
       Separatrix sp;
       if(!cancellation_candidate(e, asc, p, sp)) continue;
       if(p > p0) { queue.emplace(p, e, asc); continue; }  // stale: its extremum moved away
+      if(is_marked(asc, sp.extremum, keep)) continue;
       reverse_path(sp);
       cancelled.push_back(p);
       --saddles;
@@ -570,13 +582,6 @@ public:
   /// cancelling them all leaves the tube inside one patch, which the grid then cuts off.
   std::size_t remove_low_valence_extrema(std::size_t min_valence = 3, const std::vector<char>& keep = {})
   {
-    auto kept = [&](bool ascending, std::size_t x) {
-      if(keep.empty()) return false;
-      if(!ascending) return x < keep.size() && keep[x] != 0;
-      for(std::size_t v : complex_.face_vertices[x])
-        if(v < keep.size() && keep[v] != 0) return true;
-      return false;
-    };
     internal::Stopwatch clock;
     std::size_t removed = 0;
     for(std::size_t round = 0; round < 4 * saddles_.size() + 4; ++round)
@@ -594,7 +599,7 @@ public:
         if(arc_saddles.size() >= min_valence || touched.count(x + (ascending ? complex_.number_of_vertices() : 0))) continue;
         if(!ascending && is_border_vertex(x)) continue;
         if(ascending && border_maxima.count(x)) continue;
-        if(arc_saddles.size() == 2 && kept(ascending, x)) continue;
+        if(arc_saddles.size() == 2 && is_marked(ascending, x, keep)) continue;
         bool found = false;
         double best = 0;
         Separatrix best_path;

@@ -153,16 +153,18 @@ std::size_t layout_patches(const Morse_smale_complex<TriangleMesh>& msc)
 // maxima reached by two border saddles; as the removal takes saddles too (and border saddles
 // make no patch), a complex left more than 10 % short is built again with the shortfall added
 // to the target (twice at most). Extrema of valence two on vertices marked in `keep` stay (see
-// Morse_smale_complex::remove_low_valence_extrema).
+// Morse_smale_complex::remove_low_valence_extrema), and with `keep_pairs` the persistence order
+// cancels no marked extremum either.
 template <class TriangleMesh, class NamedParameters>
 Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
-                                                     const NamedParameters& np, const std::vector<char>& keep = {})
+                                                     const NamedParameters& np, const std::vector<char>& keep = {},
+                                                     bool keep_pairs = false)
 {
   std::size_t aim = target;
   for(int round = 0;; ++round)
   {
     Morse_smale_complex<TriangleMesh> msc(tm, f, np);
-    msc.simplify(1.0, aim);
+    msc.simplify(1.0, aim, keep_pairs ? keep : std::vector<char>());
     msc.remove_low_valence_extrema(3, keep);
     msc.separate_border_saddles();
     const std::size_t patches = layout_patches(msc);

@@ -786,7 +786,9 @@ inline std::size_t inverted_quads(const Quad_soup& soup)
 /// whose quads are poor (smallest scaled Jacobian under ½) slides half-way to its two border
 /// neighbours' mean, back onto the input border, when that improves them; the soup border's
 /// corners (turns over 30°) stay. Then up to `repair_rounds` more rounds over the points of the
-/// quads whose scaled Jacobian is under 0.3 and of the quads around them, and up to half as many
+/// quads whose scaled Jacobian is under 0.3 or whose longest side is over three times their
+/// shortest, and of the quads around them (where the quads at a point are otherwise fine, it keeps
+/// to triangles within 26° of its own: sharp edges stay sharp), and up to half as many
 /// last rounds over the corners of the quads still inverted, which search around each point (a
 /// pattern search of its tangent plane, or further slides along the border) for the position
 /// whose worst quad is best, without leaving its sheet of the surface or going more than half its
@@ -896,6 +898,18 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   // (torus.off: Hausdorff 1.27 % → 0.97 %, knot1: 4 inverted quads → 0)
   std::vector<char> active(soup.points.size(), 1);
   const std::vector<std::array<double, 3>> initial = soup.points;
+  // a quad whose longest side is over three times its shortest is repaired too: at a node of
+  // high valence the first grid ring can be far in some directions, and the long edges then cut
+  // under the surface (knot1: Hausdorff 2.9 % → 1.2 %, torus.off 1.0 % → 0.7 %)
+  auto stretched = [&](std::size_t k) {
+    double lo = std::numeric_limits<double>::infinity(), hi = 0;
+    for(int a = 0; a < 4; ++a)
+    {
+      const double l = (at(soup.quads[k][(a + 1) % 4]) - at(soup.quads[k][a])).squared_length();
+      lo = (std::min)(lo, l), hi = (std::max)(hi, l);
+    }
+    return hi > 9 * lo;
+  };
   // then, as many more as half the repair rounds, for what stays inverted, with the searches
   const int search_rounds = (repair_rounds + 1) / 2;
   for(int it = 0; it < iterations + repair_rounds + search_rounds; ++it)
@@ -910,7 +924,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       std::fill(active.begin(), active.end(), 0);
       bool poor = false;
       for(std::size_t k = 0; k < soup.quads.size(); ++k)
-        if(late ? !(quad_jacobian(k) > 0) : quad_jacobian(k) < 0.3)
+        if(late ? !(quad_jacobian(k) > 0) : (quad_jacobian(k) < 0.3 || stretched(k)))
         {
           poor = true;
           for(std::size_t v : soup.quads[k]) active[v] = 1;
@@ -984,8 +998,17 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       }
       double best = -std::numeric_limits<double>::infinity();
       std::array<double, 3> chosen = old;
+      // a point repaired for its long edges only keeps to its face's side of a crease (the
+      // moves would round fandisk's and rocker-arm's sharp edges off: 1.3 % → 1.65 %)
+      const bool stretch_only = it >= iterations && before > 0.3;
       auto consider = [&](const P& x) {
         soup.points[i] = {x.x(), x.y(), x.z()};
+        if(stretch_only)
+        {
+          const auto onto = tree.closest_point_and_primitive(x);
+          const Vec m = CGAL::normal(onto.second->vertex(0), onto.second->vertex(1), onto.second->vertex(2));
+          if(!(m * n > 0.9 * std::sqrt(m.squared_length()))) return;
+        }
         const double w = worst_jacobian(i);
         if(w > best) { best = w; chosen = soup.points[i]; }
       };
