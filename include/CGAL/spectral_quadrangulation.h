@@ -864,9 +864,25 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   const CGAL::Bbox_3 box = Polygon_mesh_processing::bbox(tm);
   const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                     CGAL::square(box.zmax() - box.zmin()));
+  // a layout of the constrained field that leaves the surface (torus.off with the field turned by
+  // 45°: a node of valence 15 whose quads span the hole, 6 % of the diagonal off) gives way to the
+  // selection's, when that is less than half as far; the report says so (constrained_layout)
+  bool follow_field = bool(constrained_atlas);
+  if(follow_field && best.distance > 0.02 * diagonal)
+  {
+    check_stop(Quadrangulation_stage::extraction, false);
+    Quasi_dual_atlas A = *selection.atlas;
+    Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
+    if(T.distance < 0.5 * best.distance && T.inverted <= best.inverted)
+    {
+      adopt(std::move(T), std::move(A));
+      follow_field = false;
+      R.constrained_layout = false;
+    }
+  }
   for(const auto& alternative : selection.alternatives)
   {
-    if(constrained_atlas || !(best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal)) break;
+    if(follow_field || !(best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal)) break;
     check_stop(Quadrangulation_stage::extraction, false);
     Quasi_dual_atlas A(simplified_complex(tm, alternative.field, static_cast<std::size_t>(std::lround(patches)), snp), d);
     ++R.alternatives_tried;
@@ -885,7 +901,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // and the layout goes through the chain once more
   // (twice at most: the marks grow from what the last pass still cut off)
   std::vector<char> keep;
-  for(int pass = 0; pass < 2 && !constrained_atlas && best.distance > 0.02 * diagonal; ++pass)
+  for(int pass = 0; pass < 2 && !follow_field && best.distance > 0.02 * diagonal; ++pass)
   {
     check_stop(Quadrangulation_stage::extraction, false);
     const std::vector<char> more =

@@ -3,6 +3,7 @@
 #include <boost/test/unit_test.hpp>
 
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_faces.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -143,6 +144,26 @@ BOOST_AUTO_TEST_CASE(mixed_and_inverted)
   BOOST_TEST(q.inverted_quads >= 1u);
   BOOST_TEST(q.scaled_jacobian_min <= 0.);
   BOOST_TEST(q.angle_deviation_mean > 0.);
+}
+
+BOOST_AUTO_TEST_CASE(quads_turned_over_against_the_reference)
+{
+  // a grid whose quads face down (every corner fine about the quad's own normal) over a reference
+  // facing up: only the reference tells that all of them are inverted
+  Mesh down = quad_grid(3, 2);
+  CGAL::Polygon_mesh_processing::reverse_face_orientations(down);
+  Mesh up = quad_grid(3, 2);
+  CGAL::Polygon_mesh_processing::triangulate_faces(up);
+  const SQ::Quad_mesh_quality alone = SQ::compute_quad_mesh_quality(down);
+  BOOST_TEST(alone.inverted_quads == 0u);
+  BOOST_TEST(alone.scaled_jacobian_min == 1., boost::test_tools::tolerance(1e-12));
+  const SQ::Quad_mesh_quality against = SQ::compute_quad_mesh_quality_with_reference(down, up);
+  BOOST_TEST(against.inverted_quads == 6u);
+  BOOST_TEST(against.scaled_jacobian_min == -1., boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(against.scaled_jacobian_mean == -1., boost::test_tools::tolerance(1e-12));
+  const SQ::Quad_mesh_quality along = SQ::compute_quad_mesh_quality_with_reference(quad_grid(3, 2), up);
+  BOOST_TEST(along.inverted_quads == 0u);
+  BOOST_TEST(along.scaled_jacobian_min == 1., boost::test_tools::tolerance(1e-12));
 }
 
 BOOST_AUTO_TEST_CASE(same_figures_on_polyhedron)

@@ -52,6 +52,9 @@ struct Quad_soup
   std::vector<std::vector<std::size_t>> diagonal_points;
   /// Grid points found in no triangle (placed on the nearest one); 0 on a valid parameterization.
   std::size_t unlocated_samples = 0;
+  /// The input surface's normal at each quad (by relax_quad_soup(); empty before): a quad facing
+  /// against it is inverted, whatever its corners.
+  std::vector<std::array<double, 3>> quad_normal;
   double seconds = 0;
 };
 
@@ -763,6 +766,12 @@ inline double quad_scaled_jacobian(const Quad_soup& soup, std::size_t k)
     const double len = std::sqrt(a.squared_length() * b.squared_length() * n.squared_length());
     worst = (std::min)(worst, len > 0 ? CGAL::cross_product(a, b) * n / len : -1.);
   }
+  // turned over as a whole (every corner positive about its own normal): negative
+  if(soup.quad_normal.size() == soup.quads.size())
+  {
+    const auto& r = soup.quad_normal[k];
+    if(n.x() * r[0] + n.y() * r[1] + n.z() * r[2] < 0) worst = -std::abs(worst);
+  }
   return worst;
 }
 
@@ -792,7 +801,10 @@ inline std::size_t inverted_quads(const Quad_soup& soup)
 /// last rounds over the corners of the quads still inverted, which search around each point (a
 /// pattern search of its tangent plane, or further slides along the border) for the position
 /// whose worst quad is best, without leaving its sheet of the surface or going more than half its
-/// mean edge from where the extraction put it. Points lying on an
+/// mean edge from where the extraction put it. A quad's scaled Jacobian is taken about its own
+/// normal and is negative when the quad faces against the input there (the normals of the
+/// triangles nearest its corners; `Quad_soup::quad_normal`): a quad turned over as a whole
+/// counts as inverted. Points lying on an
 /// interior edge of `feature_polylines` (vertex paths of `complex`: where the parameterization put
 /// a grid line on a feature) stay, unless a quad at them is inverted.
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
@@ -881,6 +893,33 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   for(std::size_t k = 0; k < soup.quads.size(); ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  // the input's normal at each quad (the sum of those nearest its corners: on a tube as thin as
+  // the quads, the point nearest the centroid is on the far wall), renewed for the quads
+  // whose points moved: a quad turned over has positive corners about its own normal, and only
+  // this tells (such quads were left: rocker-arm 12 inverted quads → 1, face.off 47 → 28,
+  // elephant 4 → 0, fandisk 2 → 0)
+  soup.quad_normal.assign(soup.quads.size(), {0., 0., 0.});
+  auto renew_normal = [&](std::size_t k) {
+    Vec sum(0, 0, 0);
+    for(std::size_t v : soup.quads[k])
+    {
+      const auto hit = tree.closest_point_and_primitive(at(v));
+      const Vec m = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
+      const double length = std::sqrt(m.squared_length());
+      if(length > 0) sum = sum + m / length;
+    }
+    soup.quad_normal[k] = {sum.x(), sum.y(), sum.z()};
+  };
+  std::vector<char> moved(soup.points.size(), 1);
+  auto renew_moved_normals = [&] {
+    for(std::size_t k = 0; k < soup.quads.size(); ++k)
+    {
+      const auto& q = soup.quads[k];
+      if(moved[q[0]] || moved[q[1]] || moved[q[2]] || moved[q[3]]) renew_normal(k);
+    }
+    std::fill(moved.begin(), moved.end(), 0);
+  };
+  renew_moved_normals();
   auto quad_jacobian = [&](std::size_t k) { return internal::quad_scaled_jacobian(soup, k); };
   auto worst_jacobian = [&](std::size_t i) {
     double worst = 1;
@@ -919,6 +958,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
     // evening the quads out (default call: mech-holes-shark 63 → 30 inverted quads, flatmesh
     // 13 → 2, face.off 33 → 10, cow 2 → 1; nothing else changes on issue 6's list)
     const bool late = it >= iterations + repair_rounds;
+    renew_moved_normals();
     if(it >= iterations)
     {
       std::fill(active.begin(), active.end(), 0);
@@ -968,6 +1008,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
             consider(p + t * v);
           }
         soup.points[i] = chosen;
+        moved[i] = moved[i] || chosen != old;
         continue;
       }
       if(neighbours[i].empty()) continue;
@@ -1052,8 +1093,10 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       }
       // a move that makes a quad at the point worse is not taken
       soup.points[i] = best < (std::min)(before, 0.5) ? old : chosen;
+      moved[i] = moved[i] || soup.points[i] != old;
     }
   }
+  renew_moved_normals();
 }
 
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).

@@ -50,7 +50,7 @@ struct Quad_mesh_quality
   double angle_min = 0, angle_max = 0;                        ///< over quad corners
   double edge_length_cv = 0;                                  ///< standard deviation / mean
   double scaled_jacobian_min = 0, scaled_jacobian_p5 = 0, scaled_jacobian_mean = 0;   ///< over quads
-  std::size_t inverted_quads = 0;                             ///< quads with a corner Jacobian ≤ 0
+  std::size_t inverted_quads = 0;                             ///< quads with a corner Jacobian ≤ 0 (with a reference: or facing against it)
   long euler_characteristic = 0;
   bool manifold = true, closed = true;
   /// Two-sided distances to the reference mesh / its bounding-box diagonal (NaN without one).
@@ -121,16 +121,10 @@ inline std::pair<double, double> one_sided_distance(const Distance_mesh& from, c
   return {max_d, samples.empty() ? 0. : sum / static_cast<double>(samples.size())};
 }
 
-} // namespace internal
-
-/// Computes the quality figures of `pm` (any `FaceListGraph`, any face degrees).
-/// \cgalNamedParamsBegin
-///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
-///   \cgalParamNBegin{vertex_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
-/// \cgalNamedParamsEnd
-template <class PolygonMesh, class NamedParameters = parameters::Default_named_parameters>
-Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
-                                            const NamedParameters& np = parameters::default_values())
+// The figures of compute_quad_mesh_quality(); `facing(corners)` gives the surface's normal at a
+// face (a zero vector when it is not known), and a quad whose normal points against it is inverted.
+template <class PolygonMesh, class NamedParameters, class Facing>
+Quad_mesh_quality quad_mesh_quality(const PolygonMesh& pm, const NamedParameters& np, const Facing& facing)
 {
   using parameters::choose_parameter;
   using parameters::get_parameter;
@@ -192,6 +186,9 @@ Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
     if(d == 4)
     {
       ++q.quads;
+      // a quad turned over as a whole has positive corners about its own normal: only the
+      // surface it lies on tells (mech-holes-shark: 28 quads inverted at a corner, 16 more turned over)
+      if(dot(normal, facing(c)) < 0) face_jacobian = -std::abs(face_jacobian);
       jacobians.push_back(face_jacobian);
       if(!(face_jacobian > 0)) ++q.inverted_quads;
     }
@@ -248,6 +245,20 @@ Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
   return q;
 }
 
+} // namespace internal
+
+/// Computes the quality figures of `pm` (any `FaceListGraph`, any face degrees).
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
+template <class PolygonMesh, class NamedParameters = parameters::Default_named_parameters>
+Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
+                                            const NamedParameters& np = parameters::default_values())
+{
+  return internal::quad_mesh_quality(pm, np, [](const std::vector<std::array<double, 3>>&) { return std::array<double, 3>{0., 0., 0.}; });
+}
+
 /// The quality figures of `pm` (as compute_quad_mesh_quality()) and its two-sided Hausdorff and
 /// mean distances to the polygon mesh `reference` (sampled on both, deterministic), relative
 /// to the reference's bounding-box diagonal. `np` applies to `pm`; `reference` uses its points.
@@ -259,14 +270,33 @@ template <class PolygonMesh, class ReferenceMesh, class NamedParameters = parame
 Quad_mesh_quality compute_quad_mesh_quality_with_reference(const PolygonMesh& pm, const ReferenceMesh& reference,
                                                            const NamedParameters& np = parameters::default_values())
 {
-  Quad_mesh_quality q = compute_quad_mesh_quality(pm, np);
-  if(num_faces(pm) == 0 || num_faces(reference) == 0) return q;
+  if(num_faces(pm) == 0 || num_faces(reference) == 0) return compute_quad_mesh_quality(pm, np);
   const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
                                                 CGAL::get_const_property_map(CGAL::vertex_point, pm));
   const internal::Distance_mesh a = internal::triangulated_copy(pm, vpm);
   const internal::Distance_mesh b =
     internal::triangulated_copy(reference, CGAL::get_const_property_map(CGAL::vertex_point, reference));
-  if(num_faces(a) == 0 || num_faces(b) == 0) return q;   // nothing of positive area to sample
+  if(num_faces(a) == 0 || num_faces(b) == 0) return compute_quad_mesh_quality(pm, np);   // nothing of positive area to sample
+  // the reference's normals nearest a face's corners orient its scaled Jacobians (the corners, not
+  // the centroid: on a tube as thin as the quads the centroid is nearest the far wall)
+  typedef CGAL::AABB_face_graph_triangle_primitive<internal::Distance_mesh> Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<internal::Distance_kernel, Primitive>> Tree;
+  Tree tree(faces(b).first, faces(b).second, b);
+  tree.accelerate_distance_queries();
+  Quad_mesh_quality q = internal::quad_mesh_quality(pm, np, [&](const std::vector<std::array<double, 3>>& corners) {
+    std::array<double, 3> sum{0., 0., 0.};
+    for(const auto& c : corners)
+    {
+      const auto hit = tree.closest_point_and_primitive(internal::Distance_kernel::Point_3(c[0], c[1], c[2]));
+      const auto h = halfedge(hit.second, b);
+      auto n = CGAL::cross_product(b.point(target(h, b)) - b.point(source(h, b)),
+                                   b.point(target(next(h, b), b)) - b.point(source(h, b)));
+      const double length = std::sqrt(CGAL::to_double(n.squared_length()));
+      if(!(length > 0)) continue;
+      for(int k = 0; k < 3; ++k) sum[k] += CGAL::to_double(n[k]) / length;
+    }
+    return sum;
+  });
   const CGAL::Bbox_3 box = CGAL::Polygon_mesh_processing::bbox(b);
   const double diagonal = std::sqrt(CGAL::square(box.xmax() - box.xmin()) + CGAL::square(box.ymax() - box.ymin()) +
                                     CGAL::square(box.zmax() - box.zmin()));
