@@ -899,23 +899,23 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   // this tells (such quads were left: rocker-arm 12 inverted quads → 1, face.off 47 → 28,
   // elephant 4 → 0, fandisk 2 → 0)
   soup.quad_normal.assign(soup.quads.size(), {0., 0., 0.});
-  auto renew_normal = [&](std::size_t k) {
-    Vec sum(0, 0, 0);
-    for(std::size_t v : soup.quads[k])
-    {
-      const auto hit = tree.closest_point_and_primitive(at(v));
-      const Vec m = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
-      const double length = std::sqrt(m.squared_length());
-      if(length > 0) sum = sum + m / length;
-    }
-    soup.quad_normal[k] = {sum.x(), sum.y(), sum.z()};
-  };
+  std::vector<Vec> point_normal(soup.points.size(), Vec(0, 0, 0));   // unit, of the nearest triangle
   std::vector<char> moved(soup.points.size(), 1);
   auto renew_moved_normals = [&] {
+    for(std::size_t i = 0; i < soup.points.size(); ++i)
+      if(moved[i])
+      {
+        const auto hit = tree.closest_point_and_primitive(at(i));
+        const Vec m = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
+        const double length = std::sqrt(m.squared_length());
+        point_normal[i] = length > 0 ? m / length : Vec(0, 0, 0);
+      }
     for(std::size_t k = 0; k < soup.quads.size(); ++k)
     {
       const auto& q = soup.quads[k];
-      if(moved[q[0]] || moved[q[1]] || moved[q[2]] || moved[q[3]]) renew_normal(k);
+      if(!(moved[q[0]] || moved[q[1]] || moved[q[2]] || moved[q[3]])) continue;
+      const Vec sum = point_normal[q[0]] + point_normal[q[1]] + point_normal[q[2]] + point_normal[q[3]];
+      soup.quad_normal[k] = {sum.x(), sum.y(), sum.z()};
     }
     std::fill(moved.begin(), moved.end(), 0);
   };
