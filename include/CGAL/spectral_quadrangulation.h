@@ -561,7 +561,7 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
   return distance.empty() ? 0. : *std::max_element(distance.begin(), distance.end());
 }
 
-// The largest distance to `tm` of the quads of `soup`, from their centres and edge midpoints (a
+// The largest distance to `tm` of the quads of `soup`, from their halves' centroids and edge midpoints (a
 // quad bridging a gap, or a long edge from a node of high valence cutting under a bulge, leaves
 // every input vertex near it and is only seen from this side).
 inline double largest_quad_distance(const Canonical_mesh& tm, const Quad_soup& soup)
@@ -575,7 +575,10 @@ inline double largest_quad_distance(const Canonical_mesh& tm, const Quad_soup& s
   double far = 0;
   for(const auto& q : soup.quads)
   {
-    far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]), at(q[3])))));
+    // points of the quad's surface as measured (cut along the diagonal 0–2): the centroid of four
+    // corners off a plane is on neither half
+    far = (std::max)({far, CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2])))),
+                      CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))))});
     for(int a = 0; a < 4; ++a)
       far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(q[a]), at(q[(a + 1) % 4])))));
   }
