@@ -90,7 +90,7 @@ struct Quadrangulation_report
   std::size_t direction_singularities = 0;    ///< of the automatic cross field
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
   std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
-  double vertex_distance = 0;                 ///< largest distance between the input and the quads, either way (input vertices; quad centres and edge midpoints) / bounding-box diagonal
+  double vertex_distance = 0;                 ///< largest distance between the input and the quads, either way (input vertices; quad halves' centroids and edge midpoints) / bounding-box diagonal
   double seconds_operators = 0, seconds_direction_field = 0, seconds_eigenfunctions = 0, seconds_selection = 0,
          seconds_constrained = 0, seconds_parameterization = 0, seconds_extraction = 0, seconds_total = 0;
 };

@@ -187,7 +187,7 @@ Quad_mesh_quality quad_mesh_quality(const PolygonMesh& pm, const NamedParameters
     {
       ++q.quads;
       // a quad turned over as a whole has positive corners about its own normal: only the
-      // surface it lies on tells (mech-holes-shark: 28 quads inverted at a corner, 16 more turned over)
+      // surface it lies on tells (rocker-arm's default output had 12 such, none seen before)
       if(dot(normal, facing(c)) < 0) face_jacobian = -std::abs(face_jacobian);
       jacobians.push_back(face_jacobian);
       if(!(face_jacobian > 0)) ++q.inverted_quads;
