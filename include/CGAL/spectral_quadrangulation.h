@@ -632,7 +632,8 @@ inline std::size_t kept_valence_two_nodes(const Quasi_dual_atlas& atlas, const s
 }
 
 // The end of the chain for one layout: its grid relaxed on the input, with the two figures the
-// pipeline compares layouts by (the farthest input vertex, the inverted quads).
+// pipeline compares layouts by (the largest distance between input and quads, either way; the
+// inverted quads).
 struct Layout_trial
 {
   Quad_soup soup;
