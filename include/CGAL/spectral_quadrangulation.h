@@ -33,14 +33,14 @@
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
-#include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Surface_mesh.h>
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#endif
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/property_map.h>
 
@@ -534,9 +534,6 @@ inline std::size_t irregular_nodes(const Quasi_dual_atlas& atlas)
 inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad_soup& soup)
 {
   typedef Canonical_kernel::Point_3 P;
-  typedef std::vector<Canonical_kernel::Triangle_3>::const_iterator Iterator;
-  typedef CGAL::AABB_triangle_primitive<Canonical_kernel, Iterator> Primitive;
-  typedef CGAL::AABB_tree<CGAL::AABB_traits<Canonical_kernel, Primitive>> Tree;
   if(soup.quads.empty()) return std::vector<double>(num_vertices(tm), std::numeric_limits<double>::infinity());
   std::vector<Canonical_kernel::Triangle_3> triangles;
   triangles.reserve(2 * soup.quads.size());
@@ -546,8 +543,7 @@ inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad
     triangles.emplace_back(at(q[0]), at(q[1]), at(q[2]));
     triangles.emplace_back(at(q[0]), at(q[2]), at(q[3]));
   }
-  Tree tree(triangles.begin(), triangles.end());
-  tree.accelerate_distance_queries();
+  const Closest_points<Canonical_kernel::Triangle_3> tree(triangles);
   std::vector<double> distance;
   distance.reserve(num_vertices(tm));
   for(auto v : vertices(tm)) distance.push_back(std::sqrt(CGAL::to_double(tree.squared_distance(tm.point(v)))));
@@ -566,22 +562,33 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
 // every input vertex near it and is only seen from this side).
 inline double largest_quad_distance(const Canonical_mesh& tm, const Quad_soup& soup)
 {
-  typedef CGAL::AABB_face_graph_triangle_primitive<Canonical_mesh> Primitive;
-  typedef CGAL::AABB_tree<CGAL::AABB_traits<Canonical_kernel, Primitive>> Tree;
+  typedef Canonical_kernel::Point_3 P;
   if(soup.quads.empty()) return 0.;
-  Tree tree(faces(tm).first, faces(tm).second, tm);
-  tree.accelerate_distance_queries();
-  auto at = [&](std::size_t i) { return Canonical_kernel::Point_3(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  // the input's triangles copied out (a tree over the face graph reads every point through the
+  // mesh and tests boxes with filtered predicates: joint's 20k quads took 0.27 s)
+  std::vector<Canonical_kernel::Triangle_3> triangles;
+  triangles.reserve(num_faces(tm));
+  for(auto f : faces(tm))
+  {
+    const auto h = halfedge(f, tm);
+    triangles.emplace_back(tm.point(source(h, tm)), tm.point(target(h, tm)), tm.point(target(next(h, tm), tm)));
+  }
+  const Closest_points<Canonical_kernel::Triangle_3> tree(triangles);
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
   double far = 0;
+  std::vector<std::pair<std::size_t, std::size_t>> edges;
+  edges.reserve(4 * soup.quads.size());
   for(const auto& q : soup.quads)
   {
     // points of the quad's surface as measured (cut along the diagonal 0–2): the centroid of four
     // corners off a plane is on neither half
     far = (std::max)({far, CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2])))),
                       CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))))});
-    for(int a = 0; a < 4; ++a)
-      far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(q[a]), at(q[(a + 1) % 4])))));
+    for(int a = 0; a < 4; ++a) edges.push_back(std::minmax(q[a], q[(a + 1) % 4]));
   }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());   // an inner edge once, not twice
+  for(const auto& [a, b] : edges) far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(a), at(b)))));
   return std::sqrt(far);
 }
 
@@ -660,6 +667,37 @@ Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_atlas& A,
                             const std::vector<std::vector<std::size_t>>& grid_lines, const SolverParameters& snp)
 {
   return relaxed_layout(tm, A, compute_seamless_parameterization(A, G, grid_lines, true, snp), G, grid_lines);
+}
+
+// A candidate's layout taken through the chain (no trial when its atlas is not valid).
+struct Candidate_layout
+{
+  std::optional<Quasi_dual_atlas> atlas;
+  std::optional<Layout_trial> trial;
+};
+
+// Whether more than one thread may run layout trials at once.
+inline bool parallel_trials()
+{
+#ifdef CGAL_LINKED_WITH_TBB
+  return tbb::this_task_arena::max_concurrency() > 1;
+#else
+  return false;
+#endif
+}
+
+// f(0) … f(n − 1), at once with TBB; each writes only its own slot.
+template <class F>
+void run_all(std::size_t n, const F& f)
+{
+#ifdef CGAL_LINKED_WITH_TBB
+  if(n > 1 && parallel_trials())
+  {
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) { f(k); });
+    return;
+  }
+#endif
+  for(std::size_t k = 0; k < n; ++k) f(k);
 }
 
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
@@ -884,15 +922,53 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.constrained_layout = false;
     }
   }
-  for(const auto& alternative : selection.alternatives)
+  // the next candidates are also tried when over one quad in 500 stays inverted (mech-holes-shark:
+  // 40 at a node of valence 7 on a hole's rim, where the parameterization folds); one is then
+  // taken with fewer inverted quads if no farther than the nearer of the last and 1 %
+  auto many_inverted = [&](const Layout_trial& T) { return T.inverted > T.soup.quads.size() / 500; };
+  // the candidates' layouts do not depend on one another: with more than one thread the next two
+  // go through the chain at once (the second perhaps in vain) and are then read in band order as
+  // before, so the output is the same whatever the thread count (joint, 7 tried: 18.8 s → 13.8 s
+  // with the faster distances); their parameterizations run one after the other (CHOLMOD's
+  // OpenMP threads crashed when two factorizations ran at once from TBB's)
+  auto trials_of = [&](std::vector<Candidate_layout>& L) {
+    std::vector<std::optional<Seamless_parameterization>> S(L.size());
+    for(std::size_t k = 0; k < L.size(); ++k)
+      if(L[k].atlas->is_valid()) S[k] = compute_seamless_parameterization(*L[k].atlas, G, grid_lines, true, snp);
+    run_all(L.size(), [&](std::size_t k) {
+      if(S[k]) L[k].trial = relaxed_layout(tm, *L[k].atlas, *S[k], G, grid_lines);
+    });
+  };
+  std::vector<std::optional<Candidate_layout>> ahead(selection.alternatives.size());
+  auto candidate_layout = [&](std::size_t i) -> Candidate_layout& {
+    if(!ahead[i])
+    {
+      const std::size_t n = (std::min)(ahead.size() - i, std::size_t(parallel_trials() ? 2 : 1));
+      std::vector<Candidate_layout> L(n);
+      run_all(n, [&](std::size_t k) {
+        L[k].atlas.emplace(simplified_complex(tm, selection.alternatives[i + k].field, static_cast<std::size_t>(std::lround(patches)), snp), d);
+      });
+      trials_of(L);
+      for(std::size_t k = 0; k < n; ++k)
+        if(!ahead[i + k]) ahead[i + k] = std::move(L[k]);
+    }
+    return *ahead[i];
+  };
+  for(std::size_t i = 0; i < selection.alternatives.size(); ++i)
   {
-    if(follow_field || !(best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal)) break;
+    const auto& alternative = selection.alternatives[i];
+    const bool far = best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal;
+    if(follow_field || !(far || many_inverted(best))) break;
     check_stop(Quadrangulation_stage::extraction, false);
-    Quasi_dual_atlas A(simplified_complex(tm, alternative.field, static_cast<std::size_t>(std::lround(patches)), snp), d);
+    Candidate_layout& C = candidate_layout(i);
     ++R.alternatives_tried;
-    if(!A.is_valid()) continue;
-    Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
-    if(!(T.distance < best.distance) || T.inverted > best.inverted) continue;
+    if(!C.trial) continue;
+    Quasi_dual_atlas& A = *C.atlas;
+    Layout_trial& T = *C.trial;
+    const bool nearer = T.distance < best.distance && T.inverted <= best.inverted;
+    const bool fewer_inverted =
+      T.inverted < best.inverted && T.distance <= (std::max)(best.distance, 0.01 * diagonal);
+    if(!nearer && !fewer_inverted) continue;
     adopt(std::move(T), std::move(A));
     used_field = &alternative.field;
     R.candidate = alternative.chosen;
@@ -918,11 +994,16 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     bool improved = false;
     const double before = best.distance;
     const std::size_t inverted_before = best.inverted;
-    for(bool keep_pairs : {false, true})
+    std::vector<Candidate_layout> L(2);   // both at once (in parallel with TBB), then in order
+    run_all(2, [&](std::size_t k) {
+      L[k].atlas.emplace(simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep, k == 1), d);
+    });
+    trials_of(L);
+    for(Candidate_layout& C : L)
     {
-      Quasi_dual_atlas A(simplified_complex(tm, *used_field, static_cast<std::size_t>(std::lround(patches)), snp, keep, keep_pairs), d);
-      if(!A.is_valid()) continue;
-      Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
+      if(!C.trial) continue;
+      Quasi_dual_atlas& A = *C.atlas;
+      Layout_trial& T = *C.trial;
       // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
       if(!(T.distance < 0.75 * before) || !(T.distance < best.distance) ||
          T.inverted > inverted_before + 1 + T.soup.quads.size() / 1000)

@@ -1435,14 +1435,18 @@ BOOST_AUTO_TEST_CASE(fandisk_features_become_grid_lines)
 
 BOOST_AUTO_TEST_CASE(same_output_whatever_the_thread_count)
 {
-  // the candidates are scored in parallel with TBB and chosen in band order: bit-identical output
-  const Mesh m = read(CGAL::data_file_path("meshes/knot1.off"));
+  // the candidates are scored in parallel with TBB and chosen in band order, and the next
+  // candidates' layouts go through the chain two at a time and are read in band order:
+  // bit-identical output (elephant tries the next candidates and a thin-part pass)
+  const Mesh m = read(CGAL::data_file_path("meshes/elephant.off"));
+  std::size_t tried = 0;
   auto run = [&] {
     Mesh q;
-    CGAL::spectral_quadrangulate(m, q, SQP::number_of_patches(150));
+    tried = CGAL::spectral_quadrangulate(m, q).alternatives_tried;
     return q;
   };
   const Mesh a = run();
+  BOOST_TEST(tried > 1u);
 #ifdef CGAL_LINKED_WITH_TBB
   Mesh b;
   {

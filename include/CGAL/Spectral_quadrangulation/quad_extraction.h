@@ -19,7 +19,9 @@
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Cartesian_converter.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Simple_cartesian.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/boost/graph/named_params_helper.h>
@@ -31,6 +33,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <type_traits>
 #include <map>
 #include <set>
 #include <vector>
@@ -70,6 +73,54 @@ inline std::array<double, 3> barycentric(const std::array<double, 2>& a, const s
   const double l2 = ((b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0])) / d;
   return {1. - l1 - l2, l1, l2};
 }
+
+// Closest points on a set of triangles or segments (Epick's), searched with kernel D. Plain
+// double arithmetic (the default) is faster: Epick's filtered sphere–box tests, which only prune
+// the search, took a third of the time of the distances between layouts and input. (The
+// relaxation keeps its own trees: where a point is closest to an edge, which of the two faces
+// comes back is a tie that tree layout decides, and its normal steers the relaxation's choices.)
+template <class Object, class D = CGAL::Simple_cartesian<double>>
+class Closest_points
+{
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  typedef typename D::Point_3 D_point;
+  typedef std::conditional_t<std::is_same<Object, K::Triangle_3>::value, typename D::Triangle_3, typename D::Segment_3> D_object;
+  typedef typename std::vector<D_object>::const_iterator Iterator;
+  typedef std::conditional_t<std::is_same<Object, K::Triangle_3>::value, CGAL::AABB_triangle_primitive<D, Iterator>,
+                             CGAL::AABB_segment_primitive<D, Iterator>>
+    Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<D, Primitive>> Tree;
+
+public:
+  explicit Closest_points(const std::vector<Object>& objects) : objects_(objects)
+  {
+    const CGAL::Cartesian_converter<K, D> to;
+    converted_.reserve(objects.size());
+    for(const Object& o : objects) converted_.push_back(to(o));
+    if(converted_.empty()) return;
+    tree_.insert(converted_.begin(), converted_.end());
+    tree_.build();
+    tree_.accelerate_distance_queries();
+  }
+  Closest_points(const Closest_points&) = delete;
+  Closest_points& operator=(const Closest_points&) = delete;
+
+  bool empty() const { return converted_.empty(); }
+  K::Point_3 closest_point(const K::Point_3& p) const { return back(tree_.closest_point(D_point(p.x(), p.y(), p.z()))); }
+  /// The closest point and the object it lies on.
+  std::pair<K::Point_3, const Object*> closest_point_and_object(const K::Point_3& p) const
+  {
+    const auto hit = tree_.closest_point_and_primitive(D_point(p.x(), p.y(), p.z()));
+    return {back(hit.first), &objects_[static_cast<std::size_t>(hit.second - converted_.begin())]};
+  }
+  double squared_distance(const K::Point_3& p) const { return CGAL::to_double(tree_.squared_distance(D_point(p.x(), p.y(), p.z()))); }
+
+private:
+  static K::Point_3 back(const D_point& x) { return K::Point_3(x.x(), x.y(), x.z()); }
+  std::vector<Object> objects_;
+  std::vector<D_object> converted_;
+  Tree tree_;
+};
 
 } // namespace internal
 
@@ -815,13 +866,13 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
   typedef K::Point_3 P;
   typedef K::Vector_3 Vec;
-  typedef std::vector<K::Triangle_3>::const_iterator Iterator;
-  typedef CGAL::AABB_triangle_primitive<K, Iterator> Primitive;
-  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>> Tree;
   std::vector<K::Triangle_3> triangles;
   triangles.reserve(complex.number_of_faces());
   auto point = [&](std::size_t v) { const auto& x = geometry.point[v]; return P(x[0], x[1], x[2]); };
   for(const auto& f : complex.face_vertices) triangles.emplace_back(point(f[0]), point(f[1]), point(f[2]));
+  typedef std::vector<K::Triangle_3>::const_iterator Iterator;
+  typedef CGAL::AABB_triangle_primitive<K, Iterator> Primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>> Tree;
   Tree tree(triangles.begin(), triangles.end());
   tree.accelerate_distance_queries();
   std::vector<std::vector<std::size_t>> neighbours(soup.points.size());
@@ -849,9 +900,6 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       along[edge.first].push_back(edge.second);
       along[edge.second].push_back(edge.first);
     }
-  typedef std::vector<K::Segment_3>::const_iterator Segment_iterator;
-  typedef CGAL::AABB_segment_primitive<K, Segment_iterator> Segment_primitive;
-  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Segment_primitive>> Segment_tree;
   // the input's border edges (used by one triangle): the border points slide along them, and
   // feature edges on them are not kept as grid lines by the relaxation
   std::set<std::pair<std::size_t, std::size_t>> border_edges;
@@ -864,6 +912,9 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   }
   std::vector<K::Segment_3> border;
   for(const auto& edge : border_edges) border.emplace_back(point(edge.first), point(edge.second));
+  typedef std::vector<K::Segment_3>::const_iterator Segment_iterator;
+  typedef CGAL::AABB_segment_primitive<K, Segment_iterator> Segment_primitive;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, Segment_primitive>> Segment_tree;
   Segment_tree border_tree(border.begin(), border.end());
   if(!border.empty()) border_tree.accelerate_distance_queries();
   // points on interior feature edges (to rounding: the grid line runs along them) stay
@@ -877,8 +928,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
           features.emplace_back(point(line[i]), point(line[i + 1]));
     if(!features.empty())
     {
-      Segment_tree feature_tree(features.begin(), features.end());
-      feature_tree.accelerate_distance_queries();
+      const internal::Closest_points<K::Segment_3> feature_tree(features);
       double length = 0;
       for(const auto& x : features) length += std::sqrt(x.squared_length());
       const double tolerance = 1e-9 * length / static_cast<double>(features.size());
