@@ -32,6 +32,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -267,10 +268,23 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
     t = Clock::now();
     double nearest_count = 0, nearest_off = std::numeric_limits<double>::infinity();
     const Eigen::MatrixXd fields = normalize_amplitude ? internal::amplitude_normalized(ops, band.vectors, sigma, np) : band.vectors;
-    // candidates are scored independently (in parallel with TBB), then chosen in band order;
-    // the atlases are not kept (eight of them were most of the memory), the chosen one is built
-    // again from the same field: the same complex and atlas, deterministically
+    // the value a valid candidate is ranked by: the squarest within the tolerance, a miss in size
+    // costing like a little squareness
+    auto value_of = [&](const Candidate_score& C) {
+      const double off = std::abs(double(C.saddles) - patches) / patches;
+      double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
+      if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
+      return value + excess_weight * double(C.excess_valence);
+    };
+    // candidates are scored independently (in parallel with TBB), then chosen in band order; of
+    // the atlases only the best so far is kept (eight of them were most of the memory; building
+    // the chosen one again took a ninth of the time): the lowest value, the first in band order
+    // among equals, whatever order the threads finish in
     std::vector<Candidate_score> scores(band.size());
+    std::optional<Quasi_dual_atlas> kept;
+    std::size_t kept_candidate = band.size();
+    double kept_value = std::numeric_limits<double>::infinity();
+    std::mutex keeping;
     auto score = [&](std::size_t c) {
       Candidate_score& C = scores[c];
       C.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
@@ -289,6 +303,14 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         C.border_nodes += atlas.node(m).on_border;
         if(!atlas.node(m).on_border && atlas.node_valence(m) > 6) C.excess_valence += atlas.node_valence(m) - 6;
       }
+      const double value = value_of(C);
+      const std::lock_guard<std::mutex> lock(keeping);
+      if(value < kept_value || (value == kept_value && c < kept_candidate))
+      {
+        kept.emplace(std::move(atlas));
+        kept_value = value;
+        kept_candidate = c;
+      }
     };
 #ifdef CGAL_LINKED_WITH_TBB
     tbb::parallel_for(std::size_t(0), band.size(), score);
@@ -303,10 +325,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       {
         const double off = std::abs(double(C.saddles) - patches) / patches;
         if(off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
-        // the squarest within the tolerance, a miss in size costing like a little squareness
-        double value = off <= 0.15 ? C.e_square + 4. * off : 1e6 * (1. + off);
-        if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
-        value += excess_weight * double(C.excess_valence);
+        const double value = value_of(C);
         if(off <= 0.15) ranked.push_back({value, S.candidates.size(), C.eigenvalue, C.e_square, fields.col(static_cast<Eigen::Index>(c))});
         if(value < best_score)
         {
@@ -323,8 +342,10 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       S.candidates.push_back(C);
     }
     if(chosen_here < band.size())
-      S.atlas.emplace(internal::simplified_complex(tm, fields.col(static_cast<Eigen::Index>(chosen_here)), target, np),
-                      subdivision);
+    {
+      CGAL_assertion(chosen_here == kept_candidate);
+      S.atlas = std::move(kept);
+    }
     S.seconds_scoring += std::chrono::duration<double>(Clock::now() - t).count();
     if(best_score < 1e6 || !(nearest_count > 0)) break;
     sigma *= patches / nearest_count;
