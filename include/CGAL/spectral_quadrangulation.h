@@ -922,10 +922,12 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.constrained_layout = false;
     }
   }
-  // the next candidates are also tried when over one quad in 500 stays inverted (mech-holes-shark:
-  // 40 at a node of valence 7 on a hole's rim, where the parameterization folds); one is then
-  // taken with fewer inverted quads if no farther than the nearer of the last and 1 %
-  auto many_inverted = [&](const Layout_trial& T) { return T.inverted > T.soup.quads.size() / 500; };
+  // the next candidates are also tried, three at most, when over one quad in 200 stays inverted
+  // (mech-holes-shark: 40 of 5247, at a node of valence 7 on a hole's rim where the
+  // parameterization folds); one is then taken with fewer inverted quads if no farther (one in
+  // 500 and all seven candidates, with up to 1 % allowed: beetle 83 → 51, but 4 times as long,
+  // and 83 → 67 with three at 0.8 % instead of 0.3 %)
+  auto many_inverted = [&](const Layout_trial& T) { return T.inverted > T.soup.quads.size() / 200; };
   // the candidates' layouts do not depend on one another: with more than one thread the next two
   // go through the chain at once (the second perhaps in vain) and are then read in band order as
   // before, so the output is the same whatever the thread count (joint, 7 tried: 18.8 s → 13.8 s
@@ -958,7 +960,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   {
     const auto& alternative = selection.alternatives[i];
     const bool far = best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal;
-    if(follow_field || !(far || many_inverted(best))) break;
+    if(follow_field || !(far || (many_inverted(best) && i < 3))) break;
     check_stop(Quadrangulation_stage::extraction, false);
     Candidate_layout& C = candidate_layout(i);
     ++R.alternatives_tried;
@@ -966,8 +968,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     Quasi_dual_atlas& A = *C.atlas;
     Layout_trial& T = *C.trial;
     const bool nearer = T.distance < best.distance && T.inverted <= best.inverted;
-    const bool fewer_inverted =
-      T.inverted < best.inverted && T.distance <= (std::max)(best.distance, 0.01 * diagonal);
+    const bool fewer_inverted = T.inverted < best.inverted && T.distance <= best.distance;
     if(!nearer && !fewer_inverted) continue;
     adopt(std::move(T), std::move(A));
     used_field = &alternative.field;

@@ -1379,6 +1379,16 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
       BOOST_TEST(Qm.inverted_quads == 0u);
       BOOST_TEST(Qm.hausdorff_relative < 0.02);
     }
+    // mech-holes-shark's first layout leaves one quad in a hundred inverted (its parameterization
+    // folds at a node of valence 7 on a hole's rim), 1.44 % off: the next candidates are tried for
+    // that too, and one with fewer inverted quads and no farther is kept (the rest of them lie
+    // between the teeth of the holes' sawtooth rims)
+    if(std::string(name) == "mech-holes-shark")
+    {
+      BOOST_TEST(R.alternatives_tried >= 1u);
+      BOOST_TEST(Qm.inverted_quads * 120 < Qm.quads);
+      BOOST_TEST(Qm.hausdorff_relative < 0.013);
+    }
     // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next
     // candidates are taken through the chain and the nearest kept
     if(std::string(name) == "elephant")
