@@ -897,6 +897,45 @@ BOOST_AUTO_TEST_CASE(feature_line_becomes_a_grid_line)
   BOOST_TEST(Qm.hausdorff_relative < 1e-9);
 }
 
+BOOST_AUTO_TEST_CASE(closest_points_in_double_arithmetic_match_epick)
+{
+  // the distances between layouts and input are searched in plain double arithmetic: the same
+  // closest points as Epick's tree (to rounding), the object returned holding the point
+  const Mesh m = torus(60, 24, 2., 0.7);
+  std::vector<K::Triangle_3> triangles;
+  for(auto f : m.faces())
+  {
+    const auto h = m.halfedge(f);
+    triangles.emplace_back(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+  }
+  std::vector<K::Segment_3> segments;
+  for(std::size_t t = 0; t < triangles.size(); t += 7) segments.emplace_back(triangles[t].vertex(0), triangles[t].vertex(1));
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<K::Triangle_3>::const_iterator>>> Tree;
+  Tree epick(triangles.begin(), triangles.end());
+  epick.accelerate_distance_queries();
+  const SQ::internal::Closest_points<K::Triangle_3> on_triangles(triangles);
+  const SQ::internal::Closest_points<K::Segment_3> on_segments(segments);
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> uniform(-3.5, 3.5);
+  std::size_t far_off = 0, off_object = 0;
+  for(int i = 0; i < 2000; ++i)
+  {
+    const K::Point_3 p(uniform(random), uniform(random), 0.4 * uniform(random));
+    const double expected = CGAL::to_double(epick.squared_distance(p));
+    far_off += !(std::abs(on_triangles.squared_distance(p) - expected) <= 1e-12 * (1 + expected));
+    const auto hit = on_triangles.closest_point_and_object(p);
+    off_object += !(CGAL::squared_distance(hit.first, *hit.second) < 1e-20);
+    far_off += !(std::abs(CGAL::squared_distance(p, hit.first) - expected) <= 1e-12 * (1 + expected));
+    // segments: against a linear scan
+    double nearest = std::numeric_limits<double>::infinity();
+    for(const auto& s : segments) nearest = (std::min)(nearest, CGAL::to_double(CGAL::squared_distance(p, s)));
+    far_off += !(std::abs(on_segments.squared_distance(p) - nearest) <= 1e-12 * (1 + nearest));
+  }
+  BOOST_TEST(far_off == 0u);
+  BOOST_TEST(off_object == 0u);
+  BOOST_TEST(SQ::internal::Closest_points<K::Segment_3>(std::vector<K::Segment_3>()).empty());
+}
+
 BOOST_AUTO_TEST_CASE(relaxation_untangles_a_fold)
 {
   // the 6 × 6 grid of the square (as above, d = 3) with an interior point pushed past its
