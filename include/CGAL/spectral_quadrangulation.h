@@ -976,6 +976,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     R.eigenvalue = alternative.eigenvalue;
     R.e_square = alternative.e_square;
   }
+  ahead.clear();   // a layout computed ahead and not read: not kept through the thin-part passes
   // still a part cut off (cow's legs, no candidate keeps them): on a thin tube every extremum
   // meets two saddles, and the removal of such extrema left the tube inside one patch; those
   // within a patch side of the input vertices still over 0.5 % of the diagonal away are kept,
