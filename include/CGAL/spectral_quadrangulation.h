@@ -557,15 +557,12 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
   return distance.empty() ? 0. : *std::max_element(distance.begin(), distance.end());
 }
 
-// The largest distance to `tm` of the quads of `soup`, from their halves' centroids and edge midpoints (a
-// quad bridging a gap, or a long edge from a node of high valence cutting under a bulge, leaves
-// every input vertex near it and is only seen from this side).
-inline double largest_quad_distance(const Canonical_mesh& tm, const Quad_soup& soup)
+// The input's triangles, copied out for a tree that every layout trial searches (a tree over the
+// face graph reads every point through the mesh and tests boxes with filtered predicates: joint's
+// 20k quads took 0.27 s), built once per component.
+typedef Closest_points<Canonical_kernel::Triangle_3> Input_triangles;
+inline std::vector<Canonical_kernel::Triangle_3> input_triangles(const Canonical_mesh& tm)
 {
-  typedef Canonical_kernel::Point_3 P;
-  if(soup.quads.empty()) return 0.;
-  // the input's triangles copied out (a tree over the face graph reads every point through the
-  // mesh and tests boxes with filtered predicates: joint's 20k quads took 0.27 s)
   std::vector<Canonical_kernel::Triangle_3> triangles;
   triangles.reserve(num_faces(tm));
   for(auto f : faces(tm))
@@ -573,7 +570,16 @@ inline double largest_quad_distance(const Canonical_mesh& tm, const Quad_soup& s
     const auto h = halfedge(f, tm);
     triangles.emplace_back(tm.point(source(h, tm)), tm.point(target(h, tm)), tm.point(target(next(h, tm), tm)));
   }
-  const Closest_points<Canonical_kernel::Triangle_3> tree(triangles);
+  return triangles;
+}
+
+// The largest distance to the input (`tree`) of the quads of `soup`, from their halves' centroids and edge midpoints (a
+// quad bridging a gap, or a long edge from a node of high valence cutting under a bulge, leaves
+// every input vertex near it and is only seen from this side).
+inline double largest_quad_distance(const Input_triangles& tree, const Quad_soup& soup)
+{
+  typedef Canonical_kernel::Point_3 P;
+  if(soup.quads.empty()) return 0.;
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
   double far = 0;
   std::vector<std::pair<std::size_t, std::size_t>> edges;
@@ -649,13 +655,14 @@ struct Layout_trial
   std::size_t folds = 0, feature_vertices_on_grid_lines = 0;
 };
 
-inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_atlas& A, const Seamless_parameterization& S,
-                                   const Layout_geometry& G, const std::vector<std::vector<std::size_t>>& grid_lines)
+inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Input_triangles& input, const Quasi_dual_atlas& A,
+                                   const Seamless_parameterization& S, const Layout_geometry& G,
+                                   const std::vector<std::vector<std::size_t>>& grid_lines)
 {
   Layout_trial T;
   T.soup = extract_quad_soup(A, S, G);
   relax_quad_soup(T.soup, A.complex(), G, 3, 17, grid_lines);
-  T.distance = (std::max)(largest_vertex_distance(tm, T.soup), largest_quad_distance(tm, T.soup));
+  T.distance = (std::max)(largest_vertex_distance(tm, T.soup), largest_quad_distance(input, T.soup));
   T.inverted = inverted_quads(T.soup);
   T.folds = S.flipped_faces;
   T.feature_vertices_on_grid_lines = S.feature_vertices_on_grid_lines;
@@ -663,10 +670,10 @@ inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_at
 }
 
 template <class SolverParameters>
-Layout_trial relaxed_layout(const Canonical_mesh& tm, const Quasi_dual_atlas& A, const Layout_geometry& G,
+Layout_trial relaxed_layout(const Canonical_mesh& tm, const Input_triangles& input, const Quasi_dual_atlas& A, const Layout_geometry& G,
                             const std::vector<std::vector<std::size_t>>& grid_lines, const SolverParameters& snp)
 {
-  return relaxed_layout(tm, A, compute_seamless_parameterization(A, G, grid_lines, true, snp), G, grid_lines);
+  return relaxed_layout(tm, input, A, compute_seamless_parameterization(A, G, grid_lines, true, snp), G, grid_lines);
 }
 
 // A candidate's layout taken through the chain (no trial when its atlas is not valid).
@@ -887,7 +894,8 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   end_stage(Quadrangulation_stage::parameterization, R.seconds_parameterization);
   begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
-  Layout_trial best = relaxed_layout(tm, atlas, S, G, grid_lines);
+  const Input_triangles input(input_triangles(tm));
+  Layout_trial best = relaxed_layout(tm, input, atlas, S, G, grid_lines);
   // quads that leave input vertices more than 2 % of the diagonal away (the end of a thin part
   // squeezed into a patch's corner: no node there) → the selection's next candidates through the
   // same chain, until one is within 1 %; the nearest without more inverted quads is kept
@@ -914,7 +922,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   {
     check_stop(Quadrangulation_stage::extraction, false);
     Quasi_dual_atlas A = *selection.atlas;
-    Layout_trial T = relaxed_layout(tm, A, G, grid_lines, snp);
+    Layout_trial T = relaxed_layout(tm, input, A, G, grid_lines, snp);
     if(T.distance < 0.5 * best.distance && T.inverted <= best.inverted)
     {
       adopt(std::move(T), std::move(A));
@@ -938,7 +946,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     for(std::size_t k = 0; k < L.size(); ++k)
       if(L[k].atlas->is_valid()) S[k] = compute_seamless_parameterization(*L[k].atlas, G, grid_lines, true, snp);
     run_all(L.size(), [&](std::size_t k) {
-      if(S[k]) L[k].trial = relaxed_layout(tm, *L[k].atlas, *S[k], G, grid_lines);
+      if(S[k]) L[k].trial = relaxed_layout(tm, input, *L[k].atlas, *S[k], G, grid_lines);
     });
   };
   std::vector<std::optional<Candidate_layout>> ahead(selection.alternatives.size());
@@ -967,9 +975,10 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     if(!C.trial) continue;
     Quasi_dual_atlas& A = *C.atlas;
     Layout_trial& T = *C.trial;
-    const bool nearer = T.distance < best.distance && T.inverted <= best.inverted;
-    const bool fewer_inverted = T.inverted < best.inverted && T.distance <= best.distance;
-    if(!nearer && !fewer_inverted) continue;
+    // no worse in either figure and better in one
+    const bool better = T.distance <= best.distance && T.inverted <= best.inverted &&
+                        (T.distance < best.distance || T.inverted < best.inverted);
+    if(!better) continue;
     adopt(std::move(T), std::move(A));
     used_field = &alternative.field;
     R.candidate = alternative.chosen;

@@ -923,8 +923,8 @@ BOOST_AUTO_TEST_CASE(closest_points_in_double_arithmetic_match_epick)
     const K::Point_3 p(uniform(random), uniform(random), 0.4 * uniform(random));
     const double expected = CGAL::to_double(epick.squared_distance(p));
     far_off += !(std::abs(on_triangles.squared_distance(p) - expected) <= 1e-12 * (1 + expected));
-    const auto hit = on_triangles.closest_point_and_object(p);
-    off_object += !(CGAL::squared_distance(hit.first, *hit.second) < 1e-20);
+    const auto hit = on_triangles.closest_point_and_index(p);
+    off_object += !(hit.second < triangles.size() && CGAL::squared_distance(hit.first, triangles[hit.second]) < 1e-20);
     far_off += !(std::abs(CGAL::squared_distance(p, hit.first) - expected) <= 1e-12 * (1 + expected));
     // segments: against a linear scan
     double nearest = std::numeric_limits<double>::infinity();

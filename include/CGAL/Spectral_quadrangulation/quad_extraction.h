@@ -74,17 +74,17 @@ inline std::array<double, 3> barycentric(const std::array<double, 2>& a, const s
   return {1. - l1 - l2, l1, l2};
 }
 
-// Closest points on a set of triangles or segments (Epick's), searched with kernel D. Plain
-// double arithmetic (the default) is faster: Epick's filtered sphere–box tests, which only prune
-// the search, took a third of the time of the distances between layouts and input. (The
-// relaxation keeps its own trees: where a point is closest to an edge, which of the two faces
-// comes back is a tie that tree layout decides, and its normal steers the relaxation's choices.)
-template <class Object, class D = CGAL::Simple_cartesian<double>>
+// Closest points on a set of triangles or segments (Epick's), searched in plain double arithmetic:
+// Epick's filtered sphere–box tests, which only prune the search, took a third of the time of the
+// distances between layouts and input. (The relaxation keeps its own Epick trees: where a point is
+// closest to an edge, which of the two faces comes back is a tie that the tree decides, and its
+// normal steers the relaxation's choices.)
+template <class Object>
 class Closest_points
 {
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
-  typedef typename D::Point_3 D_point;
-  typedef std::conditional_t<std::is_same<Object, K::Triangle_3>::value, typename D::Triangle_3, typename D::Segment_3> D_object;
+  typedef CGAL::Simple_cartesian<double> D;
+  typedef std::conditional_t<std::is_same<Object, K::Triangle_3>::value, D::Triangle_3, D::Segment_3> D_object;
   typedef typename std::vector<D_object>::const_iterator Iterator;
   typedef std::conditional_t<std::is_same<Object, K::Triangle_3>::value, CGAL::AABB_triangle_primitive<D, Iterator>,
                              CGAL::AABB_segment_primitive<D, Iterator>>
@@ -92,7 +92,8 @@ class Closest_points
   typedef CGAL::AABB_tree<CGAL::AABB_traits<D, Primitive>> Tree;
 
 public:
-  explicit Closest_points(const std::vector<Object>& objects) : objects_(objects)
+  /// Builds the tree at once, so that it can be searched from several threads.
+  explicit Closest_points(const std::vector<Object>& objects)
   {
     const CGAL::Cartesian_converter<K, D> to;
     converted_.reserve(objects.size());
@@ -106,18 +107,15 @@ public:
   Closest_points& operator=(const Closest_points&) = delete;
 
   bool empty() const { return converted_.empty(); }
-  K::Point_3 closest_point(const K::Point_3& p) const { return back(tree_.closest_point(D_point(p.x(), p.y(), p.z()))); }
-  /// The closest point and the object it lies on.
-  std::pair<K::Point_3, const Object*> closest_point_and_object(const K::Point_3& p) const
+  /// The closest point and the index of the object it lies on.
+  std::pair<K::Point_3, std::size_t> closest_point_and_index(const K::Point_3& p) const
   {
-    const auto hit = tree_.closest_point_and_primitive(D_point(p.x(), p.y(), p.z()));
-    return {back(hit.first), &objects_[static_cast<std::size_t>(hit.second - converted_.begin())]};
+    const auto hit = tree_.closest_point_and_primitive(D::Point_3(p.x(), p.y(), p.z()));
+    return {K::Point_3(hit.first.x(), hit.first.y(), hit.first.z()), static_cast<std::size_t>(hit.second - converted_.begin())};
   }
-  double squared_distance(const K::Point_3& p) const { return CGAL::to_double(tree_.squared_distance(D_point(p.x(), p.y(), p.z()))); }
+  double squared_distance(const K::Point_3& p) const { return tree_.squared_distance(D::Point_3(p.x(), p.y(), p.z())); }
 
 private:
-  static K::Point_3 back(const D_point& x) { return K::Point_3(x.x(), x.y(), x.z()); }
-  std::vector<Object> objects_;
   std::vector<D_object> converted_;
   Tree tree_;
 };
