@@ -75,7 +75,7 @@ struct Quadrangulation_report
   double eigenvalue = 0;                      ///< of the chosen eigenfunction (FEM normalisation)
   double e_square = 0;                        ///< its mean E_square at the extrema
   std::size_t candidates = 0, candidate = 0;  ///< eigenfunctions tried; the one chosen (in its band)
-  std::size_t valid_candidates = 0;           ///< with a valid quasi-dual atlas
+  std::size_t valid_candidates = 0;           ///< found with a valid quasi-dual atlas (see Candidate_score::checked)
   std::size_t patches = 0, nodes = 0;         ///< of the layout (quads = saddles; extrema)
   std::size_t irregular_nodes = 0;            ///< nodes not met by 4 quads (2 on the border)
   std::size_t parameterization_folds = 0;     ///< faces left folded after the untangling
@@ -968,9 +968,10 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   {
     const auto& alternative = selection.alternatives[i];
     const bool far = best.distance > (R.alternatives_tried == 0 ? 0.02 : 0.01) * diagonal;
-    if(follow_field || !(far || (many_inverted(best) && i < 3))) break;
+    if(follow_field || !(far || (many_inverted(best) && R.alternatives_tried < 3))) break;
     check_stop(Quadrangulation_stage::extraction, false);
     Candidate_layout& C = candidate_layout(i);
+    if(!C.atlas->is_valid()) continue;   // not checked by the selection, and not valid: not tried
     ++R.alternatives_tried;
     if(!C.trial) continue;
     Quasi_dual_atlas& A = *C.atlas;

@@ -647,9 +647,15 @@ BOOST_AUTO_TEST_CASE(squares_win_over_rectangles)
   const SQ::Eigenfunction_selection S = SQ::select_eigenfunction(m, ops, 100., 16, 1, SQP::edge_length_map(len));
   BOOST_TEST_REQUIRE(bool(S.atlas));
   BOOST_TEST(std::abs(S.e_square - 2.) < 0.1, "chosen E_square " << S.e_square);
+  // a candidate within the size tolerance, not square, and valid (its atlas is built here when
+  // the selection, which stops at the first valid one, did not)
   bool rectangles = false;
-  for(const auto& c : S.candidates)
-    rectangles = rectangles || (c.valid && std::abs(double(c.saddles) - 100.) <= 15. && c.e_square > 2.5);
+  for(const auto& a : S.alternatives)
+    if(!rectangles && a.e_square > 2.5)
+      rectangles = SQ::Quasi_dual_atlas(SQ::internal::simplified_complex(m, a.field, 100, SQP::edge_length_map(len)), 1).is_valid();
+  // the chosen one was checked and is valid
+  BOOST_TEST(S.candidates[S.chosen].checked);
+  BOOST_TEST(S.candidates[S.chosen].valid);
   BOOST_TEST_MESSAGE("candidates:");
   for(const auto& c : S.candidates)
     BOOST_TEST_MESSAGE("  λ " << c.eigenvalue << " saddles " << c.saddles << " valid " << c.valid << " E " << c.e_square);

@@ -708,6 +708,22 @@ BOOST_AUTO_TEST_CASE(marked_extrema_survive_the_persistence_order)
   }
 }
 
+// The selection scores candidates by Quasi_dual_atlas::place_nodes() and builds atlases only
+// for validity: on a valid atlas its nodes must be those, in that order, with those valences.
+std::size_t nodes_unlike_placement(const MSC& msc, const SQ::Quasi_dual_atlas& A)
+{
+  const SQ::Quasi_dual_atlas::Node_placement N = SQ::Quasi_dual_atlas::place_nodes(msc);
+  if(!N.error.empty() || N.nodes.size() != A.number_of_nodes()) return A.number_of_nodes() + 1;
+  std::size_t unlike = 0;
+  for(std::size_t n = 0; n < N.nodes.size(); ++n)
+  {
+    const auto &x = N.nodes[n], &y = A.node(n);
+    unlike += x.vertex != y.vertex || x.maximum != y.maximum || x.extremum != y.extremum || x.on_border != y.on_border ||
+              N.valence[n] != A.node_valence(n);
+  }
+  return unlike;
+}
+
 BOOST_AUTO_TEST_CASE(random_fields_give_closed_quad_meshes)
 {
   // Whatever the separatrices do (merge, pinch cells to nothing), the atlas is a closed quad
@@ -726,6 +742,7 @@ BOOST_AUTO_TEST_CASE(random_fields_give_closed_quad_meshes)
     const int d = 2 + trial % 3;
     const SQ::Quasi_dual_atlas A(msc, d);
     BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+    BOOST_TEST(nodes_unlike_placement(msc, A) == 0u);
     ++atlases;
     for(std::size_t e = 0; e < A.complex().number_of_edges(); ++e)
       merged += A.separatrices_along(e)[0] > 1 || A.separatrices_along(e)[1] > 1;
@@ -1016,6 +1033,7 @@ BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
     const SQ::Quasi_dual_atlas A(msc, d);
     ++trials;
     if(!A.is_valid()) { BOOST_TEST_MESSAGE("trial " << trial << ": " << A.error()); continue; }
+    BOOST_TEST(nodes_unlike_placement(msc, A) == 0u);
     ++valid;
     const auto G = SQ::make_layout_geometry(m);
     const auto S = SQ::compute_seamless_parameterization(A, G);

@@ -184,8 +184,8 @@ public:
 
   /// The minimum whose ascending manifold holds vertex v; the maximum (a face) whose
   /// descending manifold holds face f.
-  std::size_t minimum_basin(std::size_t v) const { ensure_cells(); return vertex_basin_[v]; }
-  std::size_t maximum_basin(std::size_t f) const { ensure_cells(); return face_basin_[f]; }
+  std::size_t minimum_basin(std::size_t v) const { ensure_basins(); return vertex_basin_[v]; }
+  std::size_t maximum_basin(std::size_t f) const { ensure_basins(); return face_basin_[f]; }
 
   /// Cells of the complex as face sets: every face is in exactly one cell; a cell thinner than
   /// a face may hold none (it still has its extrema and saddles).
@@ -205,14 +205,14 @@ public:
   /// one quad per saddle, one edge per cell (the max–min diagonal). Quad k belongs to saddle
   /// `saddles()[k]`; its corners, in cyclic order, are a maximum face, a minimum vertex, a
   /// maximum face, a minimum vertex (a corner repeats when a saddle meets an extremum twice).
-  std::size_t number_of_quasi_dual_quads() const { ensure_cells(); return quasi_dual_corners_.size(); }
-  const std::array<std::size_t, 4>& quasi_dual_corners(std::size_t k) const { ensure_cells(); return quasi_dual_corners_[k]; }
+  std::size_t number_of_quasi_dual_quads() const { ensure_quasi_dual(); return quasi_dual_corners_.size(); }
+  const std::array<std::size_t, 4>& quasi_dual_corners(std::size_t k) const { ensure_quasi_dual(); return quasi_dual_corners_[k]; }
   /// The quasi-dual quad holding face f: each cell is split between its two saddles by graph
   /// distance, so the diagonals are the borders of these face sets (mesh edge paths). Each quad
   /// is one connected face set; a quad thinner than a face (a saddle–extremum pair of very low
   /// persistence, which cancellation removes) holds none.
-  std::size_t quasi_dual_quad(std::size_t f) const { ensure_cells(); return face_quad_[f]; }
-  const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { ensure_cells(); return quad_faces_[k]; }
+  std::size_t quasi_dual_quad(std::size_t f) const { ensure_quasi_dual(); return face_quad_[f]; }
+  const std::vector<std::size_t>& quasi_dual_faces(std::size_t k) const { ensure_quasi_dual(); return quad_faces_[k]; }
 
   /// Seconds per phase: of the construction, then of the last simplify() or anti_cancel()
   /// (cancellation and the rebuilt separatrices). Basins, cells and the quasi-dual complex are
@@ -231,7 +231,7 @@ public:
   /// saddles) cells; quasi-dual corners alternate, V' − E' + F' = χ, each quad connected.
   std::string check_invariants() const
   {
-    ensure_cells();
+    ensure_quasi_dual();
     const long twice_sum =
       2 * (static_cast<long>(number_of_maxima()) - static_cast<long>(number_of_saddles()) + static_cast<long>(number_of_minima())) +
       (static_cast<long>(number_of_maxima(true)) - static_cast<long>(number_of_saddles(true)) + static_cast<long>(number_of_minima(true)));
@@ -853,8 +853,8 @@ private:
     }
   }
 
-  // Basins by the gradient forests, then cells = connected face sets of equal (maximum, minimum).
-  void build_cells() const
+  // Basins by the gradient forests.
+  void build_basins() const
   {
     const internal::Discrete_gradient& G = gradient_;
     const internal::Triangle_complex& C = complex_;
@@ -891,6 +891,14 @@ private:
       }
       for(std::size_t x : path) { face_basin_[x] = root; known[x] = 1; }
     }
+  }
+
+  // Cells = connected face sets of equal (maximum, minimum), on the basins.
+  void build_cells() const
+  {
+    const internal::Discrete_gradient& G = gradient_;
+    const internal::Triangle_complex& C = complex_;
+    const std::size_t none = internal::no_cell;
     // Cells, exactly, on the barycentric subdivision: its triangles are the flags (v, e, t),
     // v ∈ e ⊂ t, six per face. There both kinds of separatrices are edge paths: a descending one
     // runs along the halves (v, mid e) of its mesh edges, an ascending one along the segments
@@ -1036,24 +1044,41 @@ private:
   }
 
   // Everything that follows from the gradient: the separatrices now; the basins, cells and
-  // quasi-dual complex on first use (a construction followed by simplify() builds them once).
+  // quasi-dual complex on first use, each only when asked for (a construction followed by
+  // simplify() builds them once; the quasi-dual atlas needs no quasi-dual face sets).
   void rebuild(internal::Stopwatch& clock)
   {
     trace_separatrices();
     timings_.separatrices = clock.lap();
-    cells_ready_ = false;
+    basins_ready_ = cells_ready_ = quasi_dual_ready_ = false;
     timings_.cells = timings_.quasi_dual = 0;
   }
 
+  void ensure_basins() const
+  {
+    if(basins_ready_) return;
+    internal::Stopwatch clock;
+    build_basins();
+    timings_.cells += clock.lap();
+    basins_ready_ = true;
+  }
   void ensure_cells() const
   {
     if(cells_ready_) return;
+    ensure_basins();
     internal::Stopwatch clock;
     build_cells();
-    timings_.cells = clock.lap();
+    timings_.cells += clock.lap();
+    cells_ready_ = true;
+  }
+  void ensure_quasi_dual() const
+  {
+    if(quasi_dual_ready_) return;
+    ensure_cells();
+    internal::Stopwatch clock;
     build_quasi_dual();
     timings_.quasi_dual = clock.lap();
-    cells_ready_ = true;
+    quasi_dual_ready_ = true;
   }
 
   // Debug builds (or CGAL_SQ_CHECK_INVARIANTS) check every invariant after each operation.
@@ -1091,8 +1116,8 @@ private:
   internal::Discrete_gradient gradient_;
   std::vector<std::size_t> minima_, saddles_, maxima_;
   std::vector<Separatrix> separatrices_;
-  // built on first use (ensure_cells()), hence mutable
-  mutable bool cells_ready_ = false;
+  // built on first use (ensure_basins(), ensure_cells(), ensure_quasi_dual()), hence mutable
+  mutable bool basins_ready_ = false, cells_ready_ = false, quasi_dual_ready_ = false;
   mutable std::vector<std::size_t> vertex_basin_, face_basin_, face_cell_, flag_cell_, cell_maximum_, cell_minimum_;
   mutable std::vector<std::vector<std::size_t>> cell_saddles_;
   mutable std::vector<std::array<std::size_t, 4>> quasi_dual_corners_;

@@ -110,9 +110,12 @@ struct Candidate_score
 {
   double eigenvalue = 0;
   std::size_t saddles = 0;        ///< of its simplified complex (= quasi-dual patches)
-  bool valid = false;             ///< its quasi-dual atlas is valid
-  double e_square = 0;            ///< mean E_square at its extrema (when valid)
-  std::size_t border_nodes = 0;   ///< of its atlas (when valid)
+  /// Its quasi-dual atlas was built. Atlases are built in the order of the candidates' values
+  /// until one is valid (only validity needs the atlas; the scores need its nodes only).
+  bool checked = false;
+  bool valid = false;             ///< it was checked and its quasi-dual atlas is valid
+  double e_square = 0;            ///< mean E_square at its extrema (when its nodes could be placed)
+  std::size_t border_nodes = 0;   ///< of its layout (idem)
   std::size_t excess_valence = 0; ///< sum over its interior nodes of (valence − 6) where positive
 };
 
@@ -126,8 +129,9 @@ struct Eigenfunction_selection
   double eigenvalue = 0, e_square = 0;
   bool within_tolerance = false;           ///< its saddle count is within ±15 % of the target
   std::optional<Quasi_dual_atlas> atlas;   ///< its atlas, with the subdivision asked for
-  /// The next best valid candidates within the size tolerance (best first): a caller
-  /// whose quads miss part of the surface may try them.
+  /// The next best candidates within the size tolerance (best first) but those found not valid:
+  /// a caller whose quads miss part of the surface may try them (checking the validity of the
+  /// atlas of those not `checked`).
   struct Alternative
   {
     std::size_t chosen = 0;                ///< index in `candidates`
@@ -276,39 +280,43 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       if(double(C.border_nodes) < 0.25 * expected_border_nodes) value += 1e3;   // still better than a size miss
       return value + excess_weight * double(C.excess_valence);
     };
-    // candidates are scored independently (in parallel with TBB), then chosen in band order; of
-    // the atlases only the best so far is kept (eight of them were most of the memory; building
-    // the chosen one again took a ninth of the time): the lowest value, the first in band order
-    // among equals, whatever order the threads finish in
+    // candidates are scored independently (in parallel with TBB) on their complexes and the
+    // nodes of their layouts; then their atlases are built in the order of their values (the
+    // lowest first, band order among equals) until one is valid: the candidate the choice among
+    // all valid ones would take, for one atlas instead of one per candidate (they were 60 % of
+    // the scoring). Of the complexes only the best so far is kept, for that first atlas.
     std::vector<Candidate_score> scores(band.size());
-    std::optional<Quasi_dual_atlas> kept;
+    std::vector<double> values(band.size(), std::numeric_limits<double>::infinity());
+    std::vector<char> placed(band.size(), 0);
+    std::optional<Morse_smale_complex<TriangleMesh>> kept;
     std::size_t kept_candidate = band.size();
-    double kept_value = std::numeric_limits<double>::infinity();
     std::mutex keeping;
+    auto complex_of = [&](std::size_t c) {
+      return internal::simplified_complex(tm, Eigen::VectorXd(fields.col(static_cast<Eigen::Index>(c))), target, np);
+    };
     auto score = [&](std::size_t c) {
       Candidate_score& C = scores[c];
       C.eigenvalue = band.values[static_cast<Eigen::Index>(c)];
-      const Eigen::VectorXd g = fields.col(static_cast<Eigen::Index>(c));
-      const Morse_smale_complex<TriangleMesh> msc = internal::simplified_complex(tm, g, target, np);
+      Morse_smale_complex<TriangleMesh> msc = complex_of(c);
       C.saddles = internal::layout_patches(msc);
-      Quasi_dual_atlas atlas(msc, subdivision);
-      C.valid = atlas.is_valid();
-      if(!C.valid) return;
+      const Quasi_dual_atlas::Node_placement N = Quasi_dual_atlas::place_nodes(msc);
+      if(!N.error.empty()) { C.checked = true; return; }   // no valid atlas either
+      placed[c] = 1;
       std::vector<std::size_t> extrema(msc.minima());
-      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
-        if(atlas.node(m).maximum) extrema.push_back(atlas.node(m).vertex);
+      for(const auto& node : N.nodes)
+        if(node.maximum) extrema.push_back(node.vertex);
       C.e_square = square_score(ops, band.vectors.col(static_cast<Eigen::Index>(c)), extrema).mean;
-      for(std::size_t m = 0; m < atlas.number_of_nodes(); ++m)
+      for(std::size_t m = 0; m < N.nodes.size(); ++m)
       {
-        C.border_nodes += atlas.node(m).on_border;
-        if(!atlas.node(m).on_border && atlas.node_valence(m) > 6) C.excess_valence += atlas.node_valence(m) - 6;
+        C.border_nodes += N.nodes[m].on_border;
+        if(!N.nodes[m].on_border && N.valence[m] > 6) C.excess_valence += static_cast<std::size_t>(N.valence[m] - 6);
       }
-      const double value = value_of(C);
+      values[c] = value_of(C);
       const std::lock_guard<std::mutex> lock(keeping);
-      if(value < kept_value || (value == kept_value && c < kept_candidate))
+      if(kept_candidate == band.size() || values[c] < values[kept_candidate] ||
+         (values[c] == values[kept_candidate] && c < kept_candidate))
       {
-        kept.emplace(std::move(atlas));
-        kept_value = value;
+        kept.emplace(std::move(msc));
         kept_candidate = c;
       }
     };
@@ -317,34 +325,46 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
 #else
     for(std::size_t c = 0; c < band.size(); ++c) score(c);
 #endif
+    std::vector<std::size_t> order;
+    for(std::size_t c = 0; c < band.size(); ++c)
+      if(placed[c]) order.push_back(c);
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return values[a] < values[b]; });
     std::size_t chosen_here = band.size();
+    std::optional<Quasi_dual_atlas> chosen_atlas;
+    for(std::size_t c : order)
+    {
+      // past the first valid one only when it misses the size (the band is then re-centred on
+      // the valid count nearest to the target)
+      if(chosen_here < band.size() && values[chosen_here] < 1e6) break;
+      Quasi_dual_atlas atlas = c == kept_candidate ? Quasi_dual_atlas(*kept, subdivision) : Quasi_dual_atlas(complex_of(c), subdivision);
+      scores[c].checked = true;
+      scores[c].valid = atlas.is_valid();
+      if(scores[c].valid && chosen_here == band.size())
+      {
+        chosen_here = c;
+        chosen_atlas.emplace(std::move(atlas));
+      }
+    }
+    kept.reset();
     for(std::size_t c = 0; c < band.size(); ++c)
     {
       const Candidate_score& C = scores[c];
-      if(C.valid)
+      const double off = std::abs(double(C.saddles) - patches) / patches;
+      if(C.valid && off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
+      if(placed[c] && !(C.checked && !C.valid) && off <= 0.15)
+        ranked.push_back({values[c], S.candidates.size(), C.eigenvalue, C.e_square, fields.col(static_cast<Eigen::Index>(c))});
+      if(c == chosen_here && values[c] < best_score)
       {
-        const double off = std::abs(double(C.saddles) - patches) / patches;
-        if(off < nearest_off) { nearest_off = off; nearest_count = double(C.saddles); }
-        const double value = value_of(C);
-        if(off <= 0.15) ranked.push_back({value, S.candidates.size(), C.eigenvalue, C.e_square, fields.col(static_cast<Eigen::Index>(c))});
-        if(value < best_score)
-        {
-          best_score = value;
-          S.chosen = S.candidates.size();
-          S.f = band.vectors.col(static_cast<Eigen::Index>(c));
-          S.field = fields.col(static_cast<Eigen::Index>(c));
-          S.eigenvalue = C.eigenvalue;
-          S.e_square = C.e_square;
-          S.within_tolerance = off <= 0.15;
-          chosen_here = c;
-        }
+        best_score = values[c];
+        S.chosen = S.candidates.size();
+        S.f = band.vectors.col(static_cast<Eigen::Index>(c));
+        S.field = fields.col(static_cast<Eigen::Index>(c));
+        S.eigenvalue = C.eigenvalue;
+        S.e_square = C.e_square;
+        S.within_tolerance = off <= 0.15;
+        S.atlas = std::move(chosen_atlas);
       }
       S.candidates.push_back(C);
-    }
-    if(chosen_here < band.size())
-    {
-      CGAL_assertion(chosen_here == kept_candidate);
-      S.atlas = std::move(kept);
     }
     S.seconds_scoring += std::chrono::duration<double>(Clock::now() - t).count();
     if(best_score < 1e6 || !(nearest_count > 0)) break;

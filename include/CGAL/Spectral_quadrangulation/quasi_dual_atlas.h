@@ -39,6 +39,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,23 @@ public:
     std::size_t extremum = none; // the critical cell: minimum vertex or maximum face
     bool on_border = false;      // a border minimum, or a maximum moved onto the border
   };
+
+  /// The nodes of the atlas of `msc` and their valences, without its charts: what the selection
+  /// scores a candidate by, at a fraction of the atlas's cost. They are the nodes, in the same
+  /// order (minima, then maxima), that the atlas of `msc` has when it is valid; `error` is
+  /// non-empty when they cannot be placed (the atlas is then not valid either).
+  struct Node_placement
+  {
+    std::vector<Node> nodes;
+    std::vector<int> valence;
+    std::string error;
+  };
+  template <class TriangleMesh>
+  static Node_placement place_nodes(const Morse_smale_complex<TriangleMesh>& msc)
+  {
+    Layout_nodes N = layout_nodes(msc, nullptr);
+    return {std::move(N.nodes), std::move(N.valence), std::move(N.error)};
+  }
 
   /// Builds the atlas of `msc` with charts [0, d]². On a mesh with border every maximum may be
   /// reached by one border saddle at most (see Morse_smale_complex::separate_border_saddles).
@@ -129,6 +147,125 @@ public:
   std::array<std::size_t, 2> separatrices_along(std::size_t e) const { return {primal_stack_[e].size(), dual_stack_[e].size()}; }
 
 private:
+  // The nodes and the quads' corners of the atlas of a complex (see place_nodes()).
+  struct Layout_nodes
+  {
+    std::vector<Node> nodes;
+    std::vector<int> valence;                               // over the interior saddles' quads
+    std::vector<std::size_t> node_of_vertex;
+    std::vector<int> cut_vertex;                            // per face: its node's vertex (3: none)
+    std::vector<std::array<std::size_t, 4>> corners;        // per saddle: max, min, max, min
+    std::vector<unsigned char> collapsed;                   // per saddle: a border saddle
+    std::vector<std::array<std::size_t, 2>> saddle_ab, saddle_t01;
+    std::string error;
+  };
+
+  // The nodes are the extrema, one quad per saddle with corners (max, min, max, min) CCW (a
+  // border saddle's quad collapsed: its maximum moves onto the border). A maximum is a face:
+  // its node goes to a vertex of the face (see the file comment). `he`: the mesh's half-edges,
+  // or null (then made when needed).
+  template <class TriangleMesh>
+  static Layout_nodes layout_nodes(const Morse_smale_complex<TriangleMesh>& msc, const Triangle_halfedges* he)
+  {
+    const internal::Triangle_complex& C = msc.triangle_complex();
+    const std::size_t V = C.number_of_vertices(), F = C.number_of_faces();
+    const std::vector<std::size_t>& saddles = msc.saddles();
+    Layout_nodes N;
+    N.node_of_vertex.assign(V, none);
+    N.cut_vertex.assign(F, 3);
+    if(saddles.empty()) { N.error = "the complex has no saddle"; return N; }
+    std::vector<std::size_t> node_of_min(V, none), node_of_max(F, none);
+    for(std::size_t m : msc.minima()) { node_of_min[m] = N.nodes.size(); N.nodes.push_back({m, false, m}); }
+    for(std::size_t t : msc.maxima()) { node_of_max[t] = N.nodes.size(); N.nodes.push_back({none, true, t}); }
+    std::vector<std::size_t> border_saddle_of_max(F, none);
+    N.corners.resize(saddles.size());
+    N.collapsed.assign(saddles.size(), 0);
+    N.saddle_ab.resize(saddles.size());
+    N.saddle_t01.resize(saddles.size());
+    for(std::size_t k = 0; k < saddles.size(); ++k)
+    {
+      const std::size_t e = saddles[k];
+      const std::size_t t0 = C.edge_faces[e][0], t1 = C.edge_faces[e][1];
+      std::size_t i = 0;
+      while(C.face_edges[t0][i] != e) ++i;
+      const std::size_t a = C.face_vertices[t0][(i + 2) % 3], b = C.face_vertices[t0][i];   // a → b in t0
+      N.saddle_ab[k] = {a, b};
+      N.saddle_t01[k] = {t0, t1};
+      const bool collapsed = t1 == none;
+      N.collapsed[k] = collapsed;
+      N.corners[k] = {node_of_max[msc.maximum_basin(t0)], node_of_min[msc.minimum_basin(a)],
+                      collapsed ? none : node_of_max[msc.maximum_basin(t1)], node_of_min[msc.minimum_basin(b)]};
+      for(int j = 0; j < 4; ++j)
+        if(N.corners[k][j] == none && !(collapsed && j == 2))
+        { N.error = "saddle " + std::to_string(e) + " does not reach an extremum"; return N; }
+      if(collapsed)
+      {
+        std::size_t& other = border_saddle_of_max[msc.maximum_basin(t0)];
+        if(other != none)
+        { N.error = "maximum face " + std::to_string(msc.maximum_basin(t0)) + " is reached by two border saddles"; return N; }
+        other = k;
+      }
+    }
+    N.valence.assign(N.nodes.size(), 0);
+    for(std::size_t k = 0; k < saddles.size(); ++k)
+      if(!N.collapsed[k])
+        for(std::size_t c : N.corners[k]) ++N.valence[c];
+
+    // maximum nodes: the highest vertex of the maximum face that is not a node yet
+    const Vertex_order before = msc.order();
+    for(std::size_t n = 0; n < N.nodes.size(); ++n)
+      if(!N.nodes[n].maximum) N.node_of_vertex[N.nodes[n].vertex] = n;
+    // a collapsed maximum: the higher endpoint of its border saddle whose flags all lie in its cells
+    std::optional<Triangle_halfedges> own;
+    for(std::size_t k = 0; k < saddles.size(); ++k)
+    {
+      if(!N.collapsed[k]) continue;
+      if(he == nullptr) he = &own.emplace(C);
+      const std::size_t n = N.corners[k][0], t = N.nodes[n].extremum;
+      std::array<std::size_t, 2> ends = N.saddle_ab[k];
+      if(before(ends[0], ends[1])) std::swap(ends[0], ends[1]);   // the higher first (towards the maximum)
+      for(std::size_t v : ends)
+      {
+        if(N.node_of_vertex[v] != none) continue;
+        bool inside = true;
+        he->for_each_incoming(v, [&](std::size_t h) {
+          const std::size_t u = h / 3, i = h % 3;
+          for(std::size_t fl : {6 * u + 2 * i, 6 * u + 2 * ((i + 1) % 3) + 1})
+            inside = inside && msc.cell_maximum(msc.flag_cell(fl)) == t;
+        });
+        if(!inside) continue;
+        N.nodes[n].vertex = v;
+        N.nodes[n].on_border = true;
+        N.node_of_vertex[v] = n;
+        break;
+      }
+      if(N.nodes[n].vertex == none)
+      { N.error = "border saddle " + std::to_string(saddles[k]) + " has no endpoint free for its maximum"; return N; }
+    }
+    for(std::size_t n = 0; n < N.nodes.size(); ++n)
+    {
+      if(!N.nodes[n].maximum || N.nodes[n].on_border) continue;
+      const std::size_t t = N.nodes[n].extremum;
+      int best = -1;
+      for(int k = 0; k < 3; ++k)
+      {
+        const std::size_t v = C.face_vertices[t][k];
+        if(N.node_of_vertex[v] != none) continue;
+        if(best < 0 || before(C.face_vertices[t][best], v)) best = k;
+      }
+      if(best < 0) { N.error = "maximum face " + std::to_string(t) + " has no vertex free for its node"; return N; }
+      N.nodes[n].vertex = C.face_vertices[t][best];
+      N.node_of_vertex[N.nodes[n].vertex] = n;
+      N.cut_vertex[t] = best;
+    }
+    // a node on the border: its vertex is (a minimum there, a collapsed maximum)
+    std::vector<unsigned char> border_vertex(V, 0);
+    for(std::size_t e = 0; e < C.number_of_edges(); ++e)
+      if(C.edge_faces[e][1] == none) border_vertex[C.edge_vertices[e][0]] = border_vertex[C.edge_vertices[e][1]] = 1;
+    for(Node& node : N.nodes) node.on_border = border_vertex[node.vertex] != 0;
+    return N;
+  }
+
   // flag 6t + 2k + j: face t, edge e_k = (v_{k-1}, v_k), vertex v_k (j = 0) or v_{k-1} (j = 1)
   std::size_t flag_of(std::size_t t, std::size_t e, std::size_t v) const
   {
@@ -153,57 +290,40 @@ private:
   {
     const internal::Discrete_gradient& G = msc.gradient();
     const std::size_t V = C_.number_of_vertices(), E = C_.number_of_edges(), F = C_.number_of_faces();
-    node_of_vertex_.assign(V, none);
     face_quad_.assign(F, none);
     into_.assign(3 * F, Chart_transition());
     node_uv_.assign(3 * F, {0., 0.});
     const std::vector<std::size_t>& saddles = msc.saddles();
-    if(saddles.empty()) { error_ = "the complex has no saddle"; return; }
-
-    // nodes: the extrema
-    std::vector<std::size_t> node_of_min(V, none), node_of_max(F, none);
-    for(std::size_t m : msc.minima()) { node_of_min[m] = nodes_.size(); nodes_.push_back({m, false, m}); }
-    for(std::size_t t : msc.maxima()) { node_of_max[t] = nodes_.size(); nodes_.push_back({none, true, t}); }
+    // nodes (the extrema, on their vertices) and the quads' corners
+    Layout_nodes N = layout_nodes(msc, &HE_);
+    node_of_vertex_ = std::move(N.node_of_vertex);
+    cut_vertex_ = std::move(N.cut_vertex);
+    if(!N.error.empty()) { error_ = N.error; return; }
+    nodes_ = std::move(N.nodes);
+    valence_ = std::move(N.valence);
+    collapsed_ = std::move(N.collapsed);
+    const std::vector<std::array<std::size_t, 2>>& saddle_ab = N.saddle_ab;
+    const std::vector<std::array<std::size_t, 2>>& saddle_t01 = N.saddle_t01;
 
     // quads and their slots: slot 4k + j is the quadrant of quad k between corners j and j + 1.
     // A border saddle's quad is the half (max, min, min) of a mirror pair: it is collapsed, its
     // maximum moved onto the border (the doubled surface's symmetric cancellation), so its two
     // quadrants join the quads of the interior saddles of their cells, whose sides along the
     // cells' diagonals become border sides.
-    std::vector<std::size_t> saddle_of_edge(E, none), border_saddle_of_max(F, none);
+    std::vector<std::size_t> saddle_of_edge(E, none);
     std::vector<std::array<std::size_t, 4>> slot_flag(saddles.size());
-    std::vector<std::array<std::size_t, 2>> saddle_ab(saddles.size()), saddle_t01(saddles.size());
     quads_.assign(saddles.size(), Quad());
-    collapsed_.assign(saddles.size(), 0);
     for(std::size_t k = 0; k < saddles.size(); ++k)
     {
       const std::size_t e = saddles[k];
       saddle_of_edge[e] = k;
-      const std::size_t t0 = C_.edge_faces[e][0], t1 = C_.edge_faces[e][1];
-      std::size_t i = 0;
-      while(C_.face_edges[t0][i] != e) ++i;
-      const std::size_t a = C_.face_vertices[t0][(i + 2) % 3], b = C_.face_vertices[t0][i];   // a → b in t0
-      saddle_ab[k] = {a, b};
-      saddle_t01[k] = {t0, t1};
+      const std::size_t t0 = saddle_t01[k][0], t1 = saddle_t01[k][1], a = saddle_ab[k][0], b = saddle_ab[k][1];
       Quad& Q = quads_[k];
       Q.saddle = e;
       Q.neighbor.fill(none);
-      collapsed_[k] = t1 == none;
-      Q.corners = {node_of_max[msc.maximum_basin(t0)], node_of_min[msc.minimum_basin(a)],
-                   collapsed_[k] ? none : node_of_max[msc.maximum_basin(t1)], node_of_min[msc.minimum_basin(b)]};
-      for(int j = 0; j < 4; ++j)
-        if(Q.corners[j] == none && !(collapsed_[k] && j == 2))
-        { error_ = "saddle " + std::to_string(e) + " does not reach an extremum"; return; }
-      if(collapsed_[k])
-      {
-        std::size_t& other = border_saddle_of_max[msc.maximum_basin(t0)];
-        if(other != none)
-        { error_ = "maximum face " + std::to_string(msc.maximum_basin(t0)) + " is reached by two border saddles"; return; }
-        other = k;
-        slot_flag[k] = {flag_of(t0, e, a), none, none, flag_of(t0, e, b)};
-      }
-      else
-        slot_flag[k] = {flag_of(t0, e, a), flag_of(t1, e, a), flag_of(t1, e, b), flag_of(t0, e, b)};
+      Q.corners = N.corners[k];
+      if(collapsed_[k]) slot_flag[k] = {flag_of(t0, e, a), none, none, flag_of(t0, e, b)};
+      else slot_flag[k] = {flag_of(t0, e, a), flag_of(t1, e, a), flag_of(t1, e, b), flag_of(t0, e, b)};
     }
     // each cell glues the two slots it holds (its diagonal); a cell holding a collapsed slot
     // has its diagonal on the border, and the collapsed slot is an alias of the other
@@ -220,10 +340,6 @@ private:
       else if(cell_second[c] == none) cell_second[c] = s;
       else { error_ = "cell " + std::to_string(c) + " meets more than two saddle quadrants"; return; }
     }
-    valence_.assign(nodes_.size(), 0);
-    for(std::size_t k = 0; k < quads_.size(); ++k)
-      if(!collapsed_[k])
-        for(std::size_t c : quads_[k].corners) ++valence_[c];
     for(std::size_t c = 0; c < cell_first.size(); ++c)
     {
       if(cell_first[c] == none) continue;
@@ -387,53 +503,6 @@ private:
       if(flag_slot_[fl] == none) { error_ = "face " + std::to_string(fl / 6) + " is in no saddle's quad"; return; }
     for(std::size_t fl = 0; fl < flags; ++fl)
       if(slot_cell_[flag_slot_[fl]] != msc.flag_cell(fl)) { error_ = "flag " + std::to_string(fl) + " left its cell"; return; }
-
-    // maximum nodes: the highest vertex of the maximum face that is not a node yet
-    const Vertex_order before = msc.order();
-    for(std::size_t n = 0; n < nodes_.size(); ++n)
-      if(!nodes_[n].maximum) node_of_vertex_[nodes_[n].vertex] = n;
-    cut_vertex_.assign(F, 3);
-    // a collapsed maximum: the higher endpoint of its border saddle whose flags all lie in its cells
-    for(std::size_t k = 0; k < saddles.size(); ++k)
-    {
-      if(!collapsed_[k]) continue;
-      const std::size_t n = quads_[k].corners[0], t = nodes_[n].extremum;
-      std::array<std::size_t, 2> ends = saddle_ab[k];
-      if(before(ends[0], ends[1])) std::swap(ends[0], ends[1]);   // the higher first (towards the maximum)
-      for(std::size_t v : ends)
-      {
-        if(node_of_vertex_[v] != none) continue;
-        bool inside = true;
-        HE_.for_each_incoming(v, [&](std::size_t h) {
-          const std::size_t u = h / 3, i = h % 3;
-          for(std::size_t fl : {6 * u + 2 * i, 6 * u + 2 * ((i + 1) % 3) + 1})
-            inside = inside && msc.cell_maximum(msc.flag_cell(fl)) == t;
-        });
-        if(!inside) continue;
-        nodes_[n].vertex = v;
-        nodes_[n].on_border = true;
-        node_of_vertex_[v] = n;
-        break;
-      }
-      if(nodes_[n].vertex == none)
-      { error_ = "border saddle " + std::to_string(saddles[k]) + " has no endpoint free for its maximum"; return; }
-    }
-    for(std::size_t n = 0; n < nodes_.size(); ++n)
-    {
-      if(!nodes_[n].maximum || nodes_[n].on_border) continue;
-      const std::size_t t = nodes_[n].extremum;
-      int best = -1;
-      for(int k = 0; k < 3; ++k)
-      {
-        const std::size_t v = C_.face_vertices[t][k];
-        if(node_of_vertex_[v] != none) continue;
-        if(best < 0 || before(C_.face_vertices[t][best], v)) best = k;
-      }
-      if(best < 0) { error_ = "maximum face " + std::to_string(t) + " has no vertex free for its node"; return; }
-      nodes_[n].vertex = C_.face_vertices[t][best];
-      node_of_vertex_[nodes_[n].vertex] = n;
-      cut_vertex_[t] = best;
-    }
 
     // each face: its flags chained from the one after the cut, their transitions into the
     // face's chart (the chart of the first flag)
