@@ -1016,9 +1016,12 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       if(!C.trial) continue;
       Quasi_dual_atlas& A = *C.atlas;
       Layout_trial& T = *C.trial;
-      // (a thin part back is worth an inverted quad per thousand: cow 13.8 % → 8.9 %, 1 → 2)
-      if(!(T.distance < 0.75 * before) || !(T.distance < best.distance) ||
-         T.inverted > inverted_before + 1 + T.soup.quads.size() / 1000)
+      // a thin part back is worth an inverted quad per thousand, and any number of them under
+      // one in 200 (what sends the layout to the next candidates): cow 8.9 % → 2.35 % with 3 → 11
+      // (it hinged on the last bits: with OpenBLAS's rounding instead of netlib's it took the
+      // layout 3.8 times as far, 9 inverted quads being over the one-per-thousand budget)
+      const std::size_t budget = (std::max)(inverted_before + 1 + T.soup.quads.size() / 1000, T.soup.quads.size() / 200);
+      if(!(T.distance < 0.75 * before) || !(T.distance < best.distance) || T.inverted > budget)
         continue;
       adopt(std::move(T), std::move(A));
       R.thin_part_extrema = kept_valence_two_nodes(*used, keep);

@@ -290,6 +290,21 @@ BOOST_AUTO_TEST_CASE(spd_models_agree)
   chosen.factor(A);
   BOOST_TEST((chosen.solve(rhs) - x).lpNorm<Eigen::Infinity>() <= 1e-12 * x.lpNorm<Eigen::Infinity>());
 
+  // block solves (the constrained iteration's): at once through CGAL's Eigen traits, column by
+  // column through any other model; both the solves of the columns
+  struct Other_model : SQ::Eigen_sparse_linear_solver {};
+  SQ::internal::SPD_solver<Other_model> other;
+  other.factor(A);
+  Eigen::MatrixXd B(rhs.size(), 3);
+  B << rhs, -2. * rhs, ops.D.asDiagonal() * Eigen::VectorXd::Ones(rhs.size());
+  const Eigen::MatrixXd X1 = default_solver.solve_block(B), X2 = other.solve_block(B);
+  for(Eigen::Index c = 0; c < B.cols(); ++c)
+  {
+    const Eigen::VectorXd one = default_solver.solve(Eigen::VectorXd(B.col(c)));
+    BOOST_TEST((X1.col(c) - one).lpNorm<Eigen::Infinity>() <= 1e-10 * one.lpNorm<Eigen::Infinity>());
+    BOOST_TEST((X2.col(c) - one).lpNorm<Eigen::Infinity>() <= 1e-10 * one.lpNorm<Eigen::Infinity>());
+  }
+
 #ifdef CGAL_SQ_USE_CHOLMOD
   // a matrix that is not positive definite is reported, not solved silently
   SQ::internal::SPD_solver<SQ::Cholmod_sparse_linear_solver> failing;

@@ -40,6 +40,31 @@ typedef Eigen_sparse_linear_solver Default_sparse_linear_solver;
 
 namespace internal {
 
+// A X = B solved for every column of B: one at a time through the concept's API, or all at
+// once through the Eigen solver inside CGAL's Eigen_solver_traits (CHOLMOD's triangular solves
+// with a block of right-hand sides take about the time of two single ones).
+template <class LinearAlgebraTraits>
+struct Block_solve
+{
+  template <class SolveOne>
+  static bool run(LinearAlgebraTraits&, const Eigen::MatrixXd& B, Eigen::MatrixXd& X, const SolveOne& solve_one)
+  {
+    X.resize(B.rows(), B.cols());
+    for(Eigen::Index c = 0; c < B.cols(); ++c) X.col(c) = solve_one(Eigen::VectorXd(B.col(c)));
+    return true;
+  }
+};
+template <class EigenSolver>
+struct Block_solve<CGAL::Eigen_solver_traits<EigenSolver>>
+{
+  template <class SolveOne>
+  static bool run(CGAL::Eigen_solver_traits<EigenSolver>& la, const Eigen::MatrixXd& B, Eigen::MatrixXd& X, const SolveOne&)
+  {
+    X = la.solver().solve(B);
+    return la.solver().info() == Eigen::Success;
+  }
+};
+
 /// Factor once, solve many times, through any model of `SparseLinearAlgebraWithFactorTraits_d`,
 /// using only the concept's API (so a user's model works as well as CGAL's).
 template <class LinearAlgebraTraits>
@@ -74,6 +99,15 @@ public:
     Eigen::VectorXd x(static_cast<Eigen::Index>(n_));
     for(std::size_t i = 0; i < n_; ++i) x[static_cast<Eigen::Index>(i)] = X[i];
     return x;
+  }
+
+  /// Solves A X = B (every column of B) with the last factorization.
+  Eigen::MatrixXd solve_block(const Eigen::MatrixXd& B)
+  {
+    Eigen::MatrixXd X;
+    if(!Block_solve<LinearAlgebraTraits>::run(la_, B, X, [this](const Eigen::VectorXd& b) { return solve(b); }))
+      throw Quadrangulation_failure("Spectral_quadrangulation: sparse solve failed");
+    return X;
   }
 
 private:

@@ -10,11 +10,9 @@
 #define CGAL_SPECTRAL_QUADRANGULATION_QUAD_MESH_QUALITY_H
 
 #include <CGAL/Spectral_quadrangulation/parameters.h>
+#include <CGAL/Spectral_quadrangulation/internal/Closest_points.h>
 #include <CGAL/Spectral_quadrangulation/internal/check_input.h>
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
@@ -33,6 +31,10 @@
 #include <map>
 #include <utility>
 #include <vector>
+
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/parallel_for.h>
+#endif
 
 namespace CGAL {
 namespace Spectral_quadrangulation {
@@ -102,23 +104,37 @@ Distance_mesh triangulated_copy(const PolygonMesh& pm, const VertexPointMap& vpm
 /// Maximum and mean distance from points sampled on `from` (fixed seed: deterministic) to `to`.
 inline std::pair<double, double> one_sided_distance(const Distance_mesh& from, const Distance_mesh& to)
 {
-  typedef CGAL::AABB_face_graph_triangle_primitive<Distance_mesh> Primitive;
-  typedef CGAL::AABB_tree<CGAL::AABB_traits<Distance_kernel, Primitive>> Tree;
   std::vector<Distance_kernel::Point_3> samples;
   const std::size_t n = (std::max)(std::size_t(20000), 20 * static_cast<std::size_t>(num_faces(from)));
   CGAL::Polygon_mesh_processing::sample_triangle_mesh(
     from, std::back_inserter(samples),
     CGAL::parameters::random_seed(1).number_of_points_on_faces(n).use_random_uniform_sampling(true));
-  Tree tree(faces(to).first, faces(to).second, to);
-  tree.accelerate_distance_queries();
-  double max_d = 0, sum = 0;
-  for(const auto& p : samples)
+  // the triangles of `to` copied out and searched in double arithmetic, the samples in parallel
+  // with TBB, the figures summed in order (a tree over the face graph in Epick took two thirds
+  // of the quadrangulate tool's run on bunny00)
+  std::vector<Distance_kernel::Triangle_3> triangles;
+  triangles.reserve(num_faces(to));
+  for(auto f : faces(to))
   {
-    const double d = std::sqrt(CGAL::to_double(tree.squared_distance(p)));
-    max_d = (std::max)(max_d, d);
-    sum += d;
+    const auto h = halfedge(f, to);
+    triangles.emplace_back(to.point(source(h, to)), to.point(target(h, to)), to.point(target(next(h, to), to)));
   }
-  return {max_d, samples.empty() ? 0. : sum / static_cast<double>(samples.size())};
+  if(triangles.empty() || samples.empty()) return {0., 0.};
+  const Closest_points<Distance_kernel::Triangle_3> tree(triangles);
+  std::vector<double> d(samples.size());
+  auto measure = [&](std::size_t i) { d[i] = std::sqrt(tree.squared_distance(samples[i])); };
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::parallel_for(std::size_t(0), samples.size(), measure);
+#else
+  for(std::size_t i = 0; i < samples.size(); ++i) measure(i);
+#endif
+  double max_d = 0, sum = 0;
+  for(double x : d)
+  {
+    max_d = (std::max)(max_d, x);
+    sum += x;
+  }
+  return {max_d, sum / static_cast<double>(samples.size())};
 }
 
 // The figures of compute_quad_mesh_quality(); `facing(corners)` gives the surface's normal at a
