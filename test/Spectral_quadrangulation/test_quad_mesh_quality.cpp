@@ -199,4 +199,16 @@ BOOST_AUTO_TEST_CASE(distance_to_a_reference)
   BOOST_TEST(off.hausdorff_relative == 0.1 / diagonal, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(off.mean_distance_relative == 0.1 / diagonal, boost::test_tools::tolerance(1e-9));
   BOOST_TEST(std::isnan(SQ::compute_quad_mesh_quality(quads).hausdorff_relative));
+  // the same figures on every call (the samples are seeded or fixed)
+  Mesh bumpy = triangles;
+  for(auto v : bumpy.vertices())
+  {
+    const Point& p = bumpy.point(v);
+    bumpy.point(v) = Point(p.x(), p.y(), 0.05 * std::sin(3 * p.x()) * std::cos(2 * p.y()));
+  }
+  const SQ::Quad_mesh_quality first = SQ::compute_quad_mesh_quality_with_reference(quads, bumpy);
+  const SQ::Quad_mesh_quality second = SQ::compute_quad_mesh_quality_with_reference(quads, bumpy);
+  BOOST_TEST(first.hausdorff_relative > 0.);
+  BOOST_TEST(first.hausdorff_relative == second.hausdorff_relative);
+  BOOST_TEST(first.mean_distance_relative == second.mean_distance_relative);
 }

@@ -13,9 +13,11 @@
 #include <CGAL/Spectral_quadrangulation/internal/Closest_points.h>
 #include <CGAL/Spectral_quadrangulation/internal/check_input.h>
 
+#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
-#include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
@@ -101,14 +103,49 @@ Distance_mesh triangulated_copy(const PolygonMesh& pm, const VertexPointMap& vpm
   return out;
 }
 
-/// Maximum and mean distance from points sampled on `from` (fixed seed: deterministic) to `to`.
+/// Maximum and mean distance from points sampled on `from` (fixed points: the same on every call) to `to`.
 inline std::pair<double, double> one_sided_distance(const Distance_mesh& from, const Distance_mesh& to)
 {
-  std::vector<Distance_kernel::Point_3> samples;
-  const std::size_t n = (std::max)(std::size_t(20000), 20 * static_cast<std::size_t>(num_faces(from)));
-  CGAL::Polygon_mesh_processing::sample_triangle_mesh(
-    from, std::back_inserter(samples),
-    CGAL::parameters::random_seed(1).number_of_points_on_faces(n).use_random_uniform_sampling(true));
+  // samples of `from`, the same on every call (CGAL 5.5's random points in a triangle ignore
+  // random_seed, so sample_triangle_mesh's figures changed from call to call): its vertices, its
+  // edges at their quarter points, and about 20 points a face spread by area (each face its share,
+  // the fractions carried on), placed in it by a Kronecker sequence folded into the triangle
+  typedef Distance_kernel::Point_3 Point;
+  std::vector<Point> samples;
+  for(auto v : vertices(from)) samples.push_back(from.point(v));
+  for(auto e : edges(from))
+  {
+    const Point& p = from.point(source(halfedge(e, from), from));
+    const Point& q = from.point(target(halfedge(e, from), from));
+    for(double t : {0.25, 0.5, 0.75}) samples.push_back(CGAL::barycenter(p, 1. - t, q, t));
+  }
+  std::vector<std::array<Point, 3>> triangles_from;
+  std::vector<double> area;
+  double total = 0;
+  for(auto f : faces(from))
+  {
+    const auto h = halfedge(f, from);
+    triangles_from.push_back({from.point(source(h, from)), from.point(target(h, from)), from.point(target(next(h, from), from))});
+    area.push_back(std::sqrt(CGAL::to_double(CGAL::squared_area(triangles_from.back()[0], triangles_from.back()[1], triangles_from.back()[2]))));
+    total += area.back();
+  }
+  const double n = double((std::max)(std::size_t(20000), 20 * triangles_from.size()));
+  const double a1 = 0.7548776662466927, a2 = 0.5698402909980532;   // the plastic number's R2 sequence
+  double carry = 0;
+  std::size_t index = 0;
+  for(std::size_t t = 0; t < triangles_from.size() && total > 0; ++t)
+  {
+    const double share = n * area[t] / total + carry;
+    const std::size_t k = static_cast<std::size_t>(share);
+    carry = share - double(k);
+    for(std::size_t i = 0; i < k; ++i, ++index)
+    {
+      double u = std::fmod(0.5 + a1 * double(index), 1.), v = std::fmod(0.5 + a2 * double(index), 1.);
+      if(u + v > 1) { u = 1 - u; v = 1 - v; }
+      const auto& T = triangles_from[t];
+      samples.push_back(CGAL::barycenter(T[0], 1. - u - v, T[1], u, T[2], v));
+    }
+  }
   // the triangles of `to` copied out and searched in double arithmetic, the samples in parallel
   // with TBB, the figures summed in order (a tree over the face graph in Epick took two thirds
   // of the quadrangulate tool's run on bunny00)
@@ -276,8 +313,9 @@ Quad_mesh_quality compute_quad_mesh_quality(const PolygonMesh& pm,
 }
 
 /// The quality figures of `pm` (as compute_quad_mesh_quality()) and its two-sided Hausdorff and
-/// mean distances to the polygon mesh `reference` (sampled on both, deterministic), relative
-/// to the reference's bounding-box diagonal. `np` applies to `pm`; `reference` uses its points.
+/// mean distances to the polygon mesh `reference` (sampled on both: vertices, edges at their
+/// quarter points, at least 20000 and about 20 points a face spread by area; the same figures on
+/// every call), relative to the reference's bounding-box diagonal. `np` applies to `pm`; `reference` uses its points.
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{vertex_point_map} the points of `pm`; default: its `vertex_point` map.\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
