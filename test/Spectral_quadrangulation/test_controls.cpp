@@ -317,6 +317,34 @@ BOOST_AUTO_TEST_CASE(orientation_angle_decreases_with_the_weight)
   }
 }
 
+BOOST_AUTO_TEST_CASE(lanczos_takes_over_when_slow)
+{
+  // the Lanczos variant, taking over after 20 block iterations, reaches the minimum the block
+  // iteration reaches on its own, in fewer steps (the same objective fᵀAf; the field itself may be
+  // another of the minimum's phase-shifted copies: on a flat torus the minimum is degenerate)
+  const int N = 48;
+  const SQ::Discrete_operators ops = flat_torus_with_direction(N, 20 * pi / 180);
+  const double h = 2 * pi / N;
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(N * N);
+  for(auto [a, b] : std::vector<std::pair<int, int>>{{5, 0}, {0, 5}, {3, 4}, {4, 3}})
+    for(int v = 0; v < N * N; ++v) start[v] += std::cos(a * (v % N) * h + 0.3 * a) * std::cos(b * (v / N) * h + 0.7 * b);
+  SQ::Constrained_eigenproblem_options o;
+  o.orientation_weight = 2.;
+  o.max_iterations = 400;
+  o.lanczos_after = 0;
+  const SQ::Constrained_eigenfunction slow = SQ::solve_constrained_eigenproblem(ops, 25., start, o);
+  BOOST_TEST_REQUIRE(slow.converged);
+  BOOST_TEST_REQUIRE(slow.iterations > 20u, slow.iterations << " block iterations: not a slow case");
+  BOOST_TEST(!slow.lanczos);
+  o.lanczos_after = 20;
+  const SQ::Constrained_eigenfunction fast = SQ::solve_constrained_eigenproblem(ops, 25., start, o);
+  BOOST_TEST(fast.converged);
+  BOOST_TEST(fast.lanczos);
+  BOOST_TEST(fast.iterations < slow.iterations, fast.iterations << " vs " << slow.iterations);
+  BOOST_TEST(std::abs(fast.mu - slow.mu) <= 1e-6 * std::abs(slow.mu), fast.mu << " vs " << slow.mu);
+  BOOST_TEST(std::abs(fast.f.cwiseProduct(ops.D).dot(fast.f) - 1.) < 1e-12);
+}
+
 BOOST_AUTO_TEST_CASE(node_constraints_make_critical_points)
 {
   // eq. 16: c_u = c_v = 0 at chosen vertices as hard constraints; the PL field is critical there
@@ -474,9 +502,9 @@ BOOST_AUTO_TEST_CASE(shared_data)
 {
   const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
   BOOST_TEST_REQUIRE(dir != nullptr);
-  // (rocker-arm needs 63 iterations: the 50 of the issue are asked on elephant and fandisk)
+  // (rocker-arm needs 61 block iterations; with the Lanczos variant taking over after 20, 23)
   for(const char* name : {"rocker-arm.off", "pegasus.off"})
-    check_default_weights_converge(name, read(std::string(dir) + "/" + name), 100);
+    check_default_weights_converge(name, read(std::string(dir) + "/" + name), 50);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_is_named)

@@ -11,7 +11,9 @@
 // The paper's iteration (eq. 14–15) is inverse iteration on (A, D) (ALGORITHMS.md §3.2):
 // f_{k+1} ∝ A⁻¹ D f_k (D-normalised, same sign as f_k), stopped when ‖√D (f_{k+1} − f_k)‖ < 1e−7;
 // here as block inverse iteration (a few vectors and a Rayleigh–Ritz step: the same fixed point,
-// without the stall of close values). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
+// without the stall of close values). When it has not converged after 20 iterations, Spectra's
+// shift-invert Lanczos on (A, D) takes over from the last iterate, through the same factorization
+// (rocker-arm: 61 iterations → 20 + 3 restarts). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
 // A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
 // drops dependent rows by its pseudo-inverse.
 //
@@ -35,8 +37,12 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
+#include <Spectra/SymGEigsShiftSolver.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -71,6 +77,10 @@ struct Constrained_eigenproblem_options
   /// rate μ₁/μ₂ stalls when the smallest values of (A, D) are close; a block of b converges at
   /// μ₁/μ_{b+1}.
   std::size_t block_size = 4;
+  /// Block iterations after which, still not converged, the Lanczos variant takes over: Spectra's
+  /// shift-invert Lanczos on (A, D) at 0 through the same factorization, from the last iterate
+  /// (rocker-arm: 61 block iterations, 244 solves); 0: never.
+  std::size_t lanczos_after = 20;
 };
 
 /// The result: the field and what it costs in each energy (FEM normalisation).
@@ -81,8 +91,9 @@ struct Constrained_eigenfunction
   double residual_energy = 0;              ///< ‖L̂ f‖² = fᵀ (K − λD) D⁻¹ (K − λD) f
   double orientation_energy = 0;           ///< Σ ω_i D_i c_uv,i² in the rotated frames
   double alignment_energy = 0;             ///< Σ_feature ℓ_i L (c_ûv̂,i² + λ c_v̂,i²), L = π√2/√λ
-  std::size_t iterations = 0;
+  std::size_t iterations = 0;              ///< of the block iteration, plus the Lanczos restarts if it took over
   bool converged = false;
+  bool lanczos = false;                    ///< the Lanczos variant gave the result
   std::size_t node_constraints = 0;        ///< rows c_u = c_v = 0 imposed
   std::size_t dependent_node_constraints = 0; ///< of them, dropped as linearly dependent
   double seconds_factorization = 0, seconds_iteration = 0;
@@ -142,6 +153,45 @@ inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, c
   P.align = align;
   return P;
 }
+
+// y = P A⁻¹ x for Spectra's shift-invert mode at σ = 0 (the factorization is A's; P the
+// A-orthogonal projection of the node constraints, which keeps P A⁻¹ symmetric).
+template <class Solver, class Project>
+class Constrained_inverse
+{
+public:
+  typedef double Scalar;
+  Constrained_inverse(Solver& solver, const Project& project, Eigen::Index n) : solver_(solver), project_(project), n_(n) {}
+  Eigen::Index rows() const { return n_; }
+  Eigen::Index cols() const { return n_; }
+  void set_shift(double) {}
+  void perform_op(const double* x, double* y) const
+  {
+    Eigen::VectorXd v = solver_.solve(Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x, n_)));
+    project_(v);
+    Eigen::Map<Eigen::VectorXd>(y, n_) = v;
+  }
+
+private:
+  Solver& solver_;
+  const Project& project_;
+  Eigen::Index n_;
+};
+
+// y = D x (the B of the generalized problem).
+class Diagonal_product
+{
+public:
+  typedef double Scalar;
+  explicit Diagonal_product(const Eigen::VectorXd& d) : d_(d) {}
+  Eigen::Index rows() const { return d_.size(); }
+  Eigen::Index cols() const { return d_.size(); }
+  void perform_op(const double* x, double* y) const
+  { Eigen::Map<Eigen::VectorXd>(y, d_.size()) = d_.cwiseProduct(Eigen::Map<const Eigen::VectorXd>(x, d_.size())); }
+
+private:
+  const Eigen::VectorXd& d_;
+};
 
 inline void check_constrained_input(const Discrete_operators& ops, double lambda, const Eigen::VectorXd& start,
                                     const Constrained_eigenproblem_options& o)
@@ -289,6 +339,60 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
     project(y);
     X.col(c) = y / std::sqrt(y.cwiseProduct(D).dot(y));
   }
+  // among Ritz vectors V (D-orthonormal, values mu ascending) whose value ties the smallest,
+  // the one nearest the start (a degenerate minimum keeps the warm start's choice)
+  auto nearest_start = [&](const Eigen::VectorXd& mu, const Eigen::MatrixXd& V) {
+    const Eigen::Index k = mu.size();
+    Eigen::Index tie = 1;
+    while(tie < k && mu[tie] - mu[0] <= 1e-7 * (std::max)(std::abs(mu[k - 1]), eps)) ++tie;
+    Eigen::VectorXd y = V.leftCols(tie) * (V.leftCols(tie).transpose() * D.cwiseProduct(f0));
+    if(!(y.cwiseProduct(D).dot(y) > 1e-24 * f0.cwiseProduct(D).dot(f0))) y = V.col(0);
+    return y;
+  };
+  // eq. 15 scales y by 1/(f_kᵀ D y); the D-norm and the sign of that are kept, since the
+  // scaling alone makes the norms alternate a, 1/a and the paper's test never passes
+  auto normalized_like_f = [&](Eigen::VectorXd y) {
+    const double along = f.cwiseProduct(D).dot(y), norm_y = std::sqrt(y.cwiseProduct(D).dot(y));
+    if(!(std::abs(along) > 0) || !(norm_y > 0))
+      throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
+    return Eigen::VectorXd(y / (along > 0 ? norm_y : -norm_y));
+  };
+  // the Lanczos variant: the b smallest values of (A, D) by Spectra's shift-invert Lanczos at 0
+  // through the same factorization, from the last iterate; false if it does not converge
+  auto lanczos = [&]() {
+    const Eigen::Index nev = (std::min)(b, n - 1), ncv = (std::min)(n, (std::max)(2 * nev + 1, nev + 20));
+    if(nev < 1 || ncv <= nev) return false;
+    typedef internal::Constrained_inverse<decltype(solver), decltype(project)> Op;
+    Op op(solver, project, n);
+    internal::Diagonal_product Bop(D);
+    try
+    {
+      Spectra::SymGEigsShiftSolver<Op, internal::Diagonal_product, Spectra::GEigsMode::ShiftInvert> geigs(op, Bop, nev, ncv, 0.);
+      geigs.init(f.data());
+      geigs.compute(Spectra::SortRule::LargestMagn, static_cast<Eigen::Index>(o.max_iterations), 1e-10);
+      if(geigs.info() != Spectra::CompInfo::Successful) return false;
+      const Eigen::VectorXd values = geigs.eigenvalues();
+      const Eigen::MatrixXd vectors = geigs.eigenvectors();
+      if(!values.allFinite() || !vectors.allFinite()) return false;
+      std::vector<Eigen::Index> order(static_cast<std::size_t>(values.size()));
+      std::iota(order.begin(), order.end(), Eigen::Index(0));
+      std::stable_sort(order.begin(), order.end(), [&](Eigen::Index x, Eigen::Index y) { return values[x] < values[y]; });
+      Eigen::VectorXd mu(values.size());
+      Eigen::MatrixXd V(n, values.size());
+      for(std::size_t c = 0; c < order.size(); ++c)
+      {
+        mu[Eigen::Index(c)] = values[order[c]];
+        V.col(Eigen::Index(c)) = vectors.col(order[c]);
+      }
+      f = normalized_like_f(nearest_start(mu, V));
+      R.iterations += static_cast<std::size_t>(geigs.num_iterations());
+      return true;
+    }
+    catch(const std::exception&)
+    {
+      return false;
+    }
+  };
   for(R.iterations = 1; R.iterations <= o.max_iterations; ++R.iterations)
   {
     // the block's solves at once (through CGAL's Eigen traits: 1.7 times as fast as one by one)
@@ -305,32 +409,28 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
       y = Y.col(0);
     else
     {
-      // Rayleigh–Ritz on span(Y); among Ritz vectors whose value ties the smallest, the one
-      // nearest the start (a degenerate minimum keeps the warm start's choice)
+      // Rayleigh–Ritz on span(Y)
       const Eigen::MatrixXd DY = D.asDiagonal() * Y;
       const Eigen::MatrixXd G = Y.transpose() * DY, H = Y.transpose() * (A * Y);
       Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H + H.transpose()), 0.5 * (G + G.transpose()));
       if(es.info() != Eigen::Success)
         throw Quadrangulation_failure("solve_constrained_eigenproblem: the block lost its rank");
-      const Eigen::VectorXd& mu = es.eigenvalues();
       const Eigen::MatrixXd V = Y * es.eigenvectors();   // D-orthonormal Ritz vectors
-      Eigen::Index tie = 1;
-      while(tie < b && mu[tie] - mu[0] <= 1e-7 * (std::max)(std::abs(mu[b - 1]), eps)) ++tie;
       // (the block itself iterates on as a subspace: the choice never feeds back into it)
-      y = V.leftCols(tie) * (V.leftCols(tie).transpose() * D.cwiseProduct(f0));
-      if(!(y.cwiseProduct(D).dot(y) > 1e-24 * f0.cwiseProduct(D).dot(f0))) y = V.col(0);
+      y = nearest_start(es.eigenvalues(), V);
       X = V;
     }
-    // eq. 15 scales y by 1/(f_kᵀ D y); the D-norm and the sign of that are kept, since the
-    // scaling alone makes the norms alternate a, 1/a and the paper's test never passes
-    const double along = f.cwiseProduct(D).dot(y), norm_y = std::sqrt(y.cwiseProduct(D).dot(y));
-    if(!(std::abs(along) > 0) || !(norm_y > 0))
-      throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
-    y /= (along > 0 ? norm_y : -norm_y);
+    y = normalized_like_f(y);
     const double change = (y - f).cwiseProduct(sqrtD).norm();
     f = y;
     if(b == 1) X.col(0) = f;
     if(change < o.tolerance) { R.converged = true; break; }
+    // converging slowly: the Lanczos variant (on failure the block iteration goes on)
+    if(o.lanczos_after > 0 && R.iterations == o.lanczos_after && R.iterations < o.max_iterations && lanczos())
+    {
+      R.converged = R.lanczos = true;
+      break;
+    }
   }
   if(!R.converged) R.iterations = o.max_iterations;
   f /= std::sqrt(f.cwiseProduct(D).dot(f));
