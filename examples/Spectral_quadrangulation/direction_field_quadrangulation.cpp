@@ -1,8 +1,12 @@
-// Orientation control (Huang et al. 2008 §3.3, Figure 5): a torus of revolution with a direction
-// field that makes an angle (default 45°) with its parallels. The quads' edges follow the field;
-// the program prints the mean angle between output edges and the field, modulo 90°, with and
-// without the field. Measured: 43° without, 9° with the field at 45°; at 20° the field is not
-// followed yet (21° both ways), a known weakness of this implementation.
+// Orientation control (Huang et al. 2008 §3.3, Figure 5): a torus of revolution (radii 1 and 1/4,
+// as the data set's torus.off) with a direction field that makes an angle (default 45°) with its parallels.
+// The quads' edges follow the field; the program prints the mean angle between output edges and
+// the field, modulo 90°, with and without the field, and which complex gave the quads. At 45° the
+// quasi-dual complex cannot follow the field on a torus of revolution (its frame is then the
+// parallels', where ring functions have no mixed derivative) and the primal complex is taken.
+// Measured: 44° without, 9.7° with the field at 45° (primal complex); along the parallels (0°)
+// 1° with the quasi-dual complex; at 20° the field is not followed yet (20° both ways), a known
+// weakness of this implementation.
 //
 // usage: direction_field_quadrangulation [ANGLE_DEGREES]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -20,7 +24,7 @@ typedef CGAL::Surface_mesh<K::Point_3> Mesh;
 typedef Mesh::Vertex_index Vertex;
 namespace SQP = CGAL::Spectral_quadrangulation::parameters;
 
-const double R = 2.0, r = 0.8;   // the torus' radii
+const double R = 1.0, r = 0.25;   // the torus' radii
 
 // n × m quads of the (u, v) grid, each cut into two triangles
 Mesh torus(int n, int m)
@@ -74,7 +78,7 @@ int main(int argc, char** argv)
 {
   const double degrees = argc > 1 ? std::atof(argv[1]) : 45.;
   const double angle = degrees * CGAL_PI / 180.;
-  Mesh mesh = torus(96, 40);
+  Mesh mesh = torus(128, 32);
   // the field: the parallels' direction turned by `angle` in the tangent plane
   auto field = mesh.add_property_map<Vertex, K::Vector_3>("v:direction", CGAL::NULL_VECTOR).first;
   for(Vertex v : mesh.vertices())
@@ -91,7 +95,8 @@ int main(int argc, char** argv)
     const auto report = CGAL::spectral_quadrangulate(mesh, oriented, SQP::number_of_faces(3000).direction_map(field));
     const double before = mean_deviation(free_quads, angle), after = mean_deviation(oriented, angle);
     std::cout << "field at " << degrees << "° from the parallels: mean edge deviation " << before << "° without it, "
-              << after << "° with it (" << oriented.number_of_faces() << " quads, " << report.iterations
+              << after << "° with it (" << oriented.number_of_faces() << " quads from the "
+              << (report.primal_complex ? "primal" : "quasi-dual") << " complex, " << report.iterations
               << " iterations of the constrained eigenproblem)\n";
     for(auto f : oriented.faces())
       if(oriented.degree(f) != 4) return 2;

@@ -88,6 +88,10 @@ struct Quadrangulation_report
   bool converged = false;
   double orientation_energy = 0, alignment_energy = 0, residual_energy = 0; ///< of the field used
   std::size_t direction_singularities = 0;    ///< of the automatic cross field
+  bool primal_complex = false;                ///< the quads are the primal complex's cells (else the quasi-dual's)
+  /// With a user direction map: the mean angle in degrees (in [0, 45]) between the output's edges and the
+  /// field modulo 90° (each edge against the field at the input vertex nearest its midpoint); 0 otherwise.
+  double field_deviation = 0;
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
   std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
   double vertex_distance = 0;                 ///< largest distance between the input and the quads, either way (input vertices; quad halves' centroids and edge midpoints) / bounding-box diagonal
@@ -449,6 +453,7 @@ struct Run_options
   bool detect_features = false;
   double feature_angle = 0;
   bool primal = false;   // the primal complex's cells, from the quasi-dual grid of 2 × subdivision
+  bool complex_given = false;   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
 };
 
 template <class NPin>
@@ -497,6 +502,7 @@ Run_options read_run_options(const NPin& np)
      !std::isfinite(o.alignment_weight))
     throw_invalid_input("the orientation and alignment weights must be finite and non-negative");
   o.primal = !choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true);
+  o.complex_given = !is_default_parameter<NPin, internal_np::use_quasi_dual_complex_t>::value;
   if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
   {
     o.detect_features = true;
@@ -724,6 +730,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   int d = o.primal ? 2 * o.subdivision : o.subdivision;
   const double w1 = o.orientation_weight, w2 = o.alignment_weight;
   R.subdivision = o.subdivision;
+  R.primal_complex = o.primal;
   if(o.primal)
     for(auto h : halfedges(tm))
       if(is_border(h, tm))
@@ -1061,7 +1068,10 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
     R.constrained_layout = P.constrained_layout;
     R.iterations = P.iterations;
     R.converged = P.converged;
+    R.primal_complex = P.primal_complex;
   }
+  // weighted by the faces, divided by their total at the end (quadrangulate_components)
+  R.field_deviation += P.field_deviation * double(P.output_faces);
   R.target_patches += P.target_patches;
   R.candidates += P.candidates;
   R.valid_candidates += P.valid_candidates;
@@ -1089,6 +1099,98 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.seconds_extraction += P.seconds_extraction;
 }
 
+// The mean angle in degrees (in [0, 45]) between the quads' edges (each once) and the user's
+// direction field modulo 90°: an edge against the field at the input vertex nearest its midpoint,
+// both projected into the plane of the input triangle nearest it.
+inline double field_deviation(const Canonical_input& in, const Input_triangles& tree, const Quad_soup& soup)
+{
+  typedef Canonical_kernel::Point_3 Point;
+  typedef Canonical_kernel::Vector_3 Vector;
+  const Canonical_mesh& tm = in.mesh;
+  std::vector<std::pair<std::size_t, std::size_t>> edges;
+  edges.reserve(4 * soup.quads.size());
+  for(const std::array<std::size_t, 4>& q : soup.quads)
+    for(int k = 0; k < 4; ++k) edges.emplace_back((std::min)(q[k], q[(k + 1) % 4]), (std::max)(q[k], q[(k + 1) % 4]));
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  auto point = [&](std::size_t i) { return Point(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  double sum = 0;
+  std::size_t counted = 0;
+  for(const auto& e : edges)
+  {
+    const Point a = point(e.first), b = point(e.second), m = CGAL::midpoint(a, b);
+    const auto hit = tree.closest_point_and_index(m);
+    const auto f = *std::next(faces(tm).begin(), std::ptrdiff_t(hit.second));
+    Canonical_mesh::Vertex_index nearest;
+    double best = std::numeric_limits<double>::infinity();
+    for(auto v : vertices_around_face(halfedge(f, tm), tm))
+      if(CGAL::squared_distance(tm.point(v), m) < best)
+      {
+        best = CGAL::squared_distance(tm.point(v), m);
+        nearest = v;
+      }
+    Vector n = Polygon_mesh_processing::compute_face_normal(f, tm);
+    Vector d = in.direction[nearest], t = b - a;
+    d = d - (d * n) * n;
+    t = t - (t * n) * n;
+    if(!(d.squared_length() > 0) || !(t.squared_length() > 0)) continue;
+    const double angle = std::atan2(CGAL::cross_product(d, t) * n, d * t);   // in (−π, π]
+    const double quarter = 0.5 * CGAL_PI;
+    const double r = std::fmod(std::fmod(angle, quarter) + quarter, quarter);   // in [0, π/2)
+    sum += (std::min)(r, quarter - r);
+    ++counted;
+  }
+  return counted == 0 ? 0. : sum / double(counted) * 180. / CGAL_PI;
+}
+
+// One component along the user's direction field. The quasi-dual complex's quads follow the
+// π/4-rotated field (Huang et al. 2008 §3.4), the primal complex's the field itself, and which one
+// a surface's eigenfunctions can bend to the field depends on both: on a torus of revolution with
+// the field at 45° to the parallels (torus.off, paper Figure 5c) the quasi-dual frame is the
+// parallels', where a function of the meridian angle alone has no mixed derivative, and the
+// constrained field degenerates into rings (22.8° mean deviation), while the primal complex of the
+// product eigenfunctions cos(mφ) g(θ) runs at 45° by itself (8.8°). So, on a closed component with
+// a user direction map and no use_quasi_dual_complex given, the quasi-dual result is kept when its
+// edges are within 10° of the field on average, and otherwise the primal one is computed too and
+// kept when nearer the field, with no more inverted quads and no more than twice as far from the
+// surface (or within 1 % of its diagonal); a failure of the second run keeps the first.
+template <class SolverParameters>
+Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, const Run_options& o, const SolverParameters& snp,
+                                                 Visitor_hooks& visitor, double share, Quad_soup& out)
+{
+  Quadrangulation_report R = quadrangulate_component(in, o, snp, visitor, share, out);
+  if(!in.has_direction || !(o.orientation_weight > 0)) return R;
+  const Input_triangles tree(input_triangles(in.mesh));
+  R.field_deviation = field_deviation(in, tree, out);
+  if(o.complex_given || o.primal || R.field_deviation <= 10. || !CGAL::is_closed(in.mesh)) return R;
+  Run_options p = o;
+  p.primal = true;
+  Quad_soup other;
+  Quadrangulation_report P;
+  try
+  {
+    P = quadrangulate_component(in, p, snp, visitor, share, other);
+  }
+  catch(const Quadrangulation_failure&) { return R; }
+  P.field_deviation = field_deviation(in, tree, other);
+  // nearer the field, without more inverted quads and not much farther from the surface
+  const bool primal_better = P.field_deviation < R.field_deviation && inverted_quads(other) <= inverted_quads(out) &&
+                             P.vertex_distance <= (std::max)(2. * R.vertex_distance, 0.01);
+  // the seconds are those of both runs
+  Quadrangulation_report& kept = primal_better ? P : R;
+  const Quadrangulation_report& dropped = &kept == &P ? R : P;
+  kept.seconds_operators += dropped.seconds_operators;
+  kept.seconds_direction_field += dropped.seconds_direction_field;
+  kept.seconds_eigenfunctions += dropped.seconds_eigenfunctions;
+  kept.seconds_selection += dropped.seconds_selection;
+  kept.seconds_constrained += dropped.seconds_constrained;
+  kept.seconds_parameterization += dropped.seconds_parameterization;
+  kept.seconds_extraction += dropped.seconds_extraction;
+  kept.seconds_total += dropped.seconds_total;
+  if(&kept == &P) out = std::move(other);
+  return kept;
+}
+
 // Every component of `in`, one by one (the requested size shared by area), into one soup.
 template <class SolverParameters>
 Quadrangulation_report quadrangulate_components(const Canonical_input& in, const Run_options& o, const SolverParameters& snp,
@@ -1107,7 +1209,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
   std::vector<std::unique_ptr<Canonical_input>> refinements;
   if(count == 1)
   {
-    Quadrangulation_report R = quadrangulate_component(refined_enough(in, minimum_vertices, refinements), o, snp, visitor, 1., soup);
+    Quadrangulation_report R = quadrangulate_along_field(refined_enough(in, minimum_vertices, refinements), o, snp, visitor, 1., soup);
     R.input_vertices = num_vertices(in.mesh);   // the caller's, not the refinement's
     R.input_faces = num_faces(in.mesh);
     return R;
@@ -1137,7 +1239,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
     const std::string which = "component " + std::to_string(c) + " (" + std::to_string(faces_in[c]) + " faces): ";
     try
     {
-      P = quadrangulate_component(refined_enough(part, minimum_vertices, refinements), o, snp, visitor, area[c] / total, quads);
+      P = quadrangulate_along_field(refined_enough(part, minimum_vertices, refinements), o, snp, visitor, area[c] / total, quads);
     }
     catch(const Invalid_input& e) { throw Invalid_input(which + e.what()); }
     catch(const Quadrangulation_failure& e) { throw Quadrangulation_failure(which + e.what()); }
@@ -1158,6 +1260,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
     largest = (std::max)(largest, area[c]);
   }
   R.components = count;
+  if(!soup.quads.empty()) R.field_deviation /= double(soup.quads.size());
   R.seconds_total = seconds_between(start, Clock::now());
   return R;
 }

@@ -1398,6 +1398,70 @@ BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::feature_angle(400.)), SQ::Invalid_input);
 }
 
+// The field at `degrees` from the parallels of a torus of revolution about z (radius R), and the
+// mean angle (modulo 90°, in degrees) between the edges of `q` and it, at the edges' midpoints.
+Mesh::Property_map<Vertex, K::Vector_3> turned_field(Mesh& m, double R, double degrees, const std::string& name)
+{
+  auto field = m.add_property_map<Vertex, K::Vector_3>(name, CGAL::NULL_VECTOR).first;
+  const double a = degrees * CGAL_PI / 180.;
+  for(Vertex v : m.vertices())
+  {
+    const K::Point_3& p = m.point(v);
+    const double u = std::atan2(p.y(), p.x()), w = std::atan2(p.z(), std::hypot(p.x(), p.y()) - R);
+    const K::Vector_3 along_u(-std::sin(u), std::cos(u), 0), along_v(-std::sin(w) * std::cos(u), -std::sin(w) * std::sin(u), std::cos(w));
+    field[v] = std::cos(a) * along_u + std::sin(a) * along_v;
+  }
+  return field;
+}
+double deviation_from_turned_field(const Mesh& q, double R, double degrees)
+{
+  double sum = 0;
+  for(auto e : q.edges())
+  {
+    const K::Point_3 a = q.point(q.source(q.halfedge(e))), b = q.point(q.target(q.halfedge(e))), p = CGAL::midpoint(a, b);
+    const double u = std::atan2(p.y(), p.x()), w = std::atan2(p.z(), std::hypot(p.x(), p.y()) - R);
+    const K::Vector_3 along_u(-std::sin(u), std::cos(u), 0), along_v(-std::sin(w) * std::cos(u), -std::sin(w) * std::sin(u), std::cos(w));
+    const double t = std::atan2((b - a) * along_v, (b - a) * along_u) - degrees * CGAL_PI / 180.;
+    const double r = std::fmod(std::fmod(t, 0.5 * CGAL_PI) + 0.5 * CGAL_PI, 0.5 * CGAL_PI);
+    sum += (std::min)(r, 0.5 * CGAL_PI - r);
+  }
+  return sum / double(q.number_of_edges()) * 180. / CGAL_PI;
+}
+
+BOOST_AUTO_TEST_CASE(the_complex_that_follows_the_field)
+{
+  // a thin torus of revolution (radii 1 and 1/4, like torus.off): along the parallels the
+  // quasi-dual complex follows the field (kept: within 10°); at 45° its frame is the parallels',
+  // where the constrained field degenerates into rings, and the primal complex, which follows the
+  // field itself, is taken; the reported deviation is the one measured here
+  Mesh m = torus(128, 32, 1., 0.25);
+  for(double degrees : {0., 45.})
+  {
+    const auto field = turned_field(m, 1., degrees, "v:field" + std::to_string(int(degrees)));
+    Mesh q;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(m, q, SQP::direction_map(field));
+    const double deviation = deviation_from_turned_field(q, 1., degrees);
+    BOOST_TEST_MESSAGE(degrees << "°: " << deviation << "° mean deviation, primal " << R.primal_complex);
+    BOOST_TEST(deviation < 10., degrees << "°: " << deviation << "°");
+    BOOST_TEST(std::abs(R.field_deviation - deviation) < 1., R.field_deviation << "° reported, " << deviation << "° measured");
+    BOOST_TEST(R.primal_complex == (degrees == 45.));
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 0);
+    BOOST_TEST(Qm.inverted_quads == 0u);
+    BOOST_TEST(Qm.hausdorff_relative < 0.01);
+    if(degrees == 45.)
+    {
+      // the control: the quasi-dual complex, asked for, does not follow the field
+      Mesh qd;
+      const SQ::Quadrangulation_report D = CGAL::spectral_quadrangulate(m, qd, SQP::direction_map(field).use_quasi_dual_complex(true));
+      BOOST_TEST(!D.primal_complex);
+      BOOST_TEST(deviation_from_turned_field(qd, 1., degrees) > 20.);
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
 {
   // the default call on CGAL's meshes: pure quads, manifold, closed iff the input is, χ kept, the
@@ -1682,6 +1746,24 @@ BOOST_AUTO_TEST_CASE(shared_data)
     BOOST_TEST(Qm.hausdorff_relative < 0.03, name);
     if(!CGAL::is_closed(m)) BOOST_TEST(atlas::border_gap(q, m) < 1e-9, name);
   }
+  // issue 6's rotated field on torus.off (paper Figure 5c: 45° from the parallels; its 20° is not
+  // met yet, 17° off): within 10° through the primal complex
+  Mesh torus_off = read(std::string(dir) + "/torus.off");
+  double rho = 0;
+  for(auto v : torus_off.vertices()) rho += std::hypot(torus_off.point(v).x(), torus_off.point(v).y());
+  rho /= double(torus_off.number_of_vertices());
+  const auto field = turned_field(torus_off, rho, 45., "v:field");
+  Mesh q;
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(torus_off, q, SQP::direction_map(field));
+  const double deviation = deviation_from_turned_field(q, rho, 45.);
+  BOOST_TEST_MESSAGE("torus.off, field at 45°: " << deviation << "° mean deviation");
+  BOOST_TEST(deviation < 10.);
+  BOOST_TEST(R.primal_complex);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, torus_off);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 0);
+  BOOST_TEST(Qm.inverted_quads == 0u);
 }
 
 // Records the stages a run visits; asks to stop once `stop_after` has finished.
