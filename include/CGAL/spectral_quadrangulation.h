@@ -1303,7 +1303,10 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///   \cgalParamNBegin{use_quasi_dual_complex} true (the default): the layout's quads are the
 ///     quasi-dual complex's (one per saddle, corners at the extrema, Huang et al. 2008 §3.5); false:
 ///     the primal Morse–Smale cells (corners min, saddle, max, saddle; closed surfaces only, else
-///     `Invalid_input`).\cgalParamNEnd
+///     `Invalid_input`). When not given and a `direction_map` is, a closed component whose
+///     quasi-dual result is over 10° off the field on average is also quadrangulated with the
+///     primal complex, kept when it follows the field better (see `Quadrangulation_report::primal_complex`
+///     and `field_deviation`; the manual's orientation section).\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_point_map, vertex_index_map, face_index_map} as in CGAL; the points
 ///     are read as doubles.\cgalParamNEnd
 ///   \cgalParamNBegin{sparse_linear_solver, eigen_solver_traits} see Solver_traits.h.\cgalParamNEnd
