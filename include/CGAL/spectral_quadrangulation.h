@@ -453,7 +453,8 @@ struct Run_options
   bool detect_features = false;
   double feature_angle = 0;
   bool primal = false;   // the primal complex's cells, from the quasi-dual grid of 2 × subdivision
-  bool complex_given = false;   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
+  bool complex_given = false;
+  bool per_chain = false;   // per-chain grid counts instead of d × d (chain_counts)   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
 };
 
 template <class NPin>
@@ -503,6 +504,7 @@ Run_options read_run_options(const NPin& np)
     throw_invalid_input("the orientation and alignment weights must be finite and non-negative");
   o.primal = !choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true);
   o.complex_given = !is_default_parameter<NPin, internal_np::use_quasi_dual_complex_t>::value;
+  o.per_chain = choose_parameter(get_parameter(np, internal_np::per_chain_subdivision), false);
   if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
   {
     o.detect_features = true;
@@ -663,10 +665,15 @@ struct Layout_trial
 
 inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Input_triangles& input, const Quasi_dual_atlas& A,
                                    const Seamless_parameterization& S, const Layout_geometry& G,
-                                   const std::vector<std::vector<std::size_t>>& grid_lines)
+                                   const std::vector<std::vector<std::size_t>>& grid_lines, bool per_chain = false)
 {
   Layout_trial T;
   T.soup = extract_quad_soup(A, S, G);
+  if(per_chain)   // the counts from the d × d grid's side lengths, then the grid again
+  {
+    const std::vector<std::array<int, 2>> counts = chain_counts(A, T.soup);
+    T.soup = extract_quad_soup(A, S, G, &counts);
+  }
   relax_quad_soup(T.soup, A.complex(), G, 3, 17, grid_lines);
   T.distance = (std::max)(largest_vertex_distance(tm, T.soup), largest_quad_distance(input, T.soup));
   T.inverted = inverted_quads(T.soup);
@@ -677,9 +684,9 @@ inline Layout_trial relaxed_layout(const Canonical_mesh& tm, const Input_triangl
 
 template <class SolverParameters>
 Layout_trial relaxed_layout(const Canonical_mesh& tm, const Input_triangles& input, const Quasi_dual_atlas& A, const Layout_geometry& G,
-                            const std::vector<std::vector<std::size_t>>& grid_lines, const SolverParameters& snp)
+                            const std::vector<std::vector<std::size_t>>& grid_lines, const SolverParameters& snp, bool per_chain = false)
 {
-  return relaxed_layout(tm, input, A, compute_seamless_parameterization(A, G, grid_lines, true, snp), G, grid_lines);
+  return relaxed_layout(tm, input, A, compute_seamless_parameterization(A, G, grid_lines, true, snp), G, grid_lines, per_chain);
 }
 
 // A candidate's layout taken through the chain (no trial when its atlas is not valid).
@@ -902,7 +909,10 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   begin_stage(Quadrangulation_stage::extraction);
   t = Clock::now();
   const Input_triangles input(input_triangles(tm));
-  Layout_trial best = relaxed_layout(tm, input, atlas, S, G, grid_lines);
+  // per-chain counts: not with the primal complex (read off the 2d grid's diagonals) nor with
+  // feature grid lines (held on the charts' integer lines)
+  const bool per_chain = o.per_chain && !o.primal && grid_lines.empty();
+  Layout_trial best = relaxed_layout(tm, input, atlas, S, G, grid_lines, per_chain);
   // quads that leave input vertices more than 2 % of the diagonal away (the end of a thin part
   // squeezed into a patch's corner: no node there) → the selection's next candidates through the
   // same chain, until one is within 1 %; the nearest without more inverted quads is kept
@@ -929,7 +939,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   {
     check_stop(Quadrangulation_stage::extraction, false);
     Quasi_dual_atlas A = *selection.atlas;
-    Layout_trial T = relaxed_layout(tm, input, A, G, grid_lines, snp);
+    Layout_trial T = relaxed_layout(tm, input, A, G, grid_lines, snp, per_chain);
     if(T.distance < 0.5 * best.distance && T.inverted <= best.inverted)
     {
       adopt(std::move(T), std::move(A));
@@ -953,7 +963,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     for(std::size_t k = 0; k < L.size(); ++k)
       if(L[k].atlas->is_valid()) S[k] = compute_seamless_parameterization(*L[k].atlas, G, grid_lines, true, snp);
     run_all(L.size(), [&](std::size_t k) {
-      if(S[k]) L[k].trial = relaxed_layout(tm, input, *L[k].atlas, *S[k], G, grid_lines);
+      if(S[k]) L[k].trial = relaxed_layout(tm, input, *L[k].atlas, *S[k], G, grid_lines, per_chain);
     });
   };
   std::vector<std::optional<Candidate_layout>> ahead(selection.alternatives.size());
@@ -1172,6 +1182,7 @@ Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, cons
     P = quadrangulate_component(in, p, snp, visitor, share, other);
   }
   catch(const Quadrangulation_failure&) { return R; }
+  catch(const Invalid_input&) { return R; }   // what the quasi-dual run accepted, the primal one may not
   P.field_deviation = field_deviation(in, tree, other);
   // nearer the field, without more inverted quads and not much farther from the surface
   const bool primal_better = P.field_deviation < R.field_deviation && inverted_quads(other) <= inverted_quads(out) &&
@@ -1300,6 +1311,13 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     a feature (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
 ///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
 ///     field (eq. 16); default: none.\cgalParamNEnd
+///   \cgalParamNBegin{per_chain_subdivision} false (the default): every layout quad gets the d × d
+///     grid of the paper; true: the quad sides tied through opposite sides and gluing (chains)
+///     whose length is over 1.5 d or under d / 1.5 grid steps get that count instead of d (at
+///     least 1; the step is the one of the d × d grid's number of quads), so that quads keep one
+///     size on long thin layout quads (`chain_counts()`). Not with
+///     the primal complex nor with feature lines (their runs are held on the d × d grid's
+///     lines): the d × d grid is used then.\cgalParamNEnd
 ///   \cgalParamNBegin{use_quasi_dual_complex} true (the default): the layout's quads are the
 ///     quasi-dual complex's (one per saddle, corners at the extrema, Huang et al. 2008 §3.5); false:
 ///     the primal Morse–Smale cells (corners min, saddle, max, saddle; closed surfaces only, else

@@ -643,6 +643,64 @@ BOOST_AUTO_TEST_CASE(sphere_xyz_is_a_cube)
   }
 }
 
+BOOST_AUTO_TEST_CASE(per_chain_counts_on_long_quads)
+{
+  // cos φ cos θ on a thin torus (radii 1 and 1/4): four layout quads spanning half a parallel
+  // (π on average) by half a meridian (π/4), 4 : 1. The d × d grid (d = 4) makes quads four times
+  // longer than wide; the per-chain counts give 8 × 2 (h = √(π · π/4 / 16) = 0.39), the same
+  // number of quads, about square. And with every count d the counted extraction is the d × d one.
+  const Mesh m = torus(128, 32, 1., 0.25);
+  const MSC msc(m, sample(m, [](const Point& p) {
+    return std::cos(std::atan2(p.y(), p.x())) * std::cos(std::atan2(p.z(), std::hypot(p.x(), p.y()) - 1.)); }));
+  const auto G = SQ::make_layout_geometry(m);
+  const SQ::Quasi_dual_atlas A(msc, 4);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  BOOST_TEST_REQUIRE(A.number_of_quads() == 4u);
+  const auto S = SQ::compute_seamless_parameterization(A, G);
+  BOOST_TEST(S.flipped_faces == 0u);
+  const SQ::Quad_soup uniform = SQ::extract_quad_soup(A, S, G);
+  const std::vector<std::array<int, 2>> counts = SQ::chain_counts(A, uniform);
+  for(const auto& c : counts) BOOST_TEST((std::min(c[0], c[1]) == 2 && std::max(c[0], c[1]) == 8), c[0] << " × " << c[1]);
+  const SQ::Quad_soup counted = SQ::extract_quad_soup(A, S, G, &counts);
+  // the mean, over quads, of the ratio of the longer to the shorter pair of opposite sides
+  auto aspect = [](const SQ::Quad_soup& soup) {
+    auto length = [&](std::size_t a, std::size_t b) {
+      const auto& p = soup.points[a];
+      const auto& q = soup.points[b];
+      return std::sqrt(CGAL::square(p[0] - q[0]) + CGAL::square(p[1] - q[1]) + CGAL::square(p[2] - q[2]));
+    };
+    double sum = 0;
+    for(const auto& q : soup.quads)
+    {
+      const double u = length(q[0], q[1]) + length(q[2], q[3]), v = length(q[1], q[2]) + length(q[3], q[0]);
+      sum += (std::max)(u, v) / (std::min)(u, v);
+    }
+    return sum / double(soup.quads.size());
+  };
+  BOOST_TEST(aspect(uniform) > 3.);
+  BOOST_TEST(aspect(counted) < 1.5, "aspect " << aspect(counted));
+  BOOST_TEST(counted.unlocated_samples == 0u);
+  BOOST_TEST(counted.diagonal_points.empty());
+  const Mesh q = quads_of(counted);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+  BOOST_TEST(Qm.quads == 64u);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 0);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+  BOOST_TEST(counted.side_points.size() == 8u);   // every layout side once, 8 or 2 steps long
+  for(const auto& line : counted.side_points) BOOST_TEST((line.size() == 9u || line.size() == 3u));
+  // counts of d everywhere: the d × d grid, through the counted path
+  const std::vector<std::array<int, 2>> all_d(A.number_of_quads(), {4, 4});
+  const SQ::Quad_soup same = SQ::extract_quad_soup(A, S, G, &all_d);
+  BOOST_TEST_REQUIRE(same.points.size() == uniform.points.size());
+  BOOST_TEST((same.quads == uniform.quads));
+  double worst = 0;
+  for(std::size_t i = 0; i < same.points.size(); ++i)
+    for(int c = 0; c < 3; ++c) worst = (std::max)(worst, std::abs(same.points[i][c] - uniform.points[i][c]));
+  BOOST_TEST(worst < 1e-9);
+}
+
 BOOST_AUTO_TEST_CASE(low_valence_extrema_are_removed)
 {
   // every extremum left with fewer than 3 separatrices could not be cancelled legally: both
@@ -1460,6 +1518,31 @@ BOOST_AUTO_TEST_CASE(the_complex_that_follows_the_field)
       BOOST_TEST(deviation_from_turned_field(qd, 1., degrees) > 20.);
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(per_chain_subdivision_in_the_pipeline)
+{
+  // the per-chain counts asked through the pipeline (cow: its legs' chains are long): a valid
+  // closed quad mesh of the same χ and about the same size, but another grid than the d × d one;
+  // with the primal complex the parameter is ignored (its cells are read off the uniform grid)
+  const Mesh cow = read(CGAL::data_file_path("meshes/cow.off"));
+  Mesh uniform, counted;
+  CGAL::spectral_quadrangulate(cow, uniform);
+  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(cow, counted, SQP::per_chain_subdivision(true));
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(counted, cow);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.closed);
+  BOOST_TEST(Qm.euler_characteristic == 2);
+  BOOST_TEST(200 * Qm.inverted_quads <= Qm.quads);
+  BOOST_TEST(Qm.hausdorff_relative < 0.03);
+  BOOST_TEST(std::abs(double(Qm.quads) - double(uniform.number_of_faces())) <= 0.15 * double(uniform.number_of_faces()));
+  BOOST_TEST(R.output_faces == Qm.quads);
+  BOOST_TEST((as_numbers(counted) != as_numbers(uniform)));
+  const Mesh knot = read(CGAL::data_file_path("meshes/knot1.off"));
+  Mesh primal, primal_counted;
+  CGAL::spectral_quadrangulate(knot, primal, SQP::use_quasi_dual_complex(false).number_of_faces(2000));
+  CGAL::spectral_quadrangulate(knot, primal_counted, SQP::use_quasi_dual_complex(false).number_of_faces(2000).per_chain_subdivision(true));
+  BOOST_TEST((as_numbers(primal) == as_numbers(primal_counted)));
 }
 
 BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)

@@ -51,6 +51,8 @@ struct Quad_soup
   std::vector<std::size_t> node_point;             // output point of each layout node (layout.nodes() order)
   /// Output points along each layout side, from its first corner to its last.
   std::vector<std::vector<std::size_t>> side_points;
+  /// From an atlas: the line of `side_points` along side j of each quad (either way round).
+  std::vector<std::array<std::size_t, 4>> quad_side_lines;
   /// For an atlas with an even subdivision: output points from each quad's centre to each of its
   /// corners (the primal complex's arcs); empty otherwise.
   std::vector<std::vector<std::size_t>> diagonal_points;
@@ -434,18 +436,39 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
 /// subdivided d × d, conforming and closed by construction; `side_points` holds every quad side once. Points
 /// no triangle covers get the mean of their neighbours' positions; points on the soup's border
 /// go to the closest point of the input border.
+/// With `counts` (per quad: the grid's columns along sides 0 and 2, rows along sides 1 and 3, the
+/// same on glued sides, see chain_counts()), quad k's grid is n_u × n_v instead: its points are
+/// (i d / n_u, j d / n_v) of the chart, each located in the triangles over the quads a triangle
+/// reaches (walks from its centroid to its corners and edge midpoints); no primal arcs then.
 inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless_parameterization& uv,
-                                   const Layout_geometry& geometry)
+                                   const Layout_geometry& geometry,
+                                   const std::vector<std::array<int, 2>>* counts = nullptr)
 {
   const auto clock_start = std::chrono::steady_clock::now();
   if(!atlas.is_valid()) internal::throw_invalid_input(atlas.error());
   if(geometry.point.empty()) internal::throw_invalid_input("quad extraction needs the vertex positions");
   const std::size_t none = Quasi_dual_atlas::none, Q = atlas.number_of_quads();
   const int d = atlas.subdivision();
-  const std::size_t n1 = static_cast<std::size_t>(d) + 1, per = n1 * n1;
-  auto key = [&](std::size_t k, long i, long j) { return k * per + static_cast<std::size_t>(j) * n1 + static_cast<std::size_t>(i); };
+  if(counts && counts->size() != Q) internal::throw_invalid_input("extract_quad_soup: one count pair a quad is needed");
+  // quad k's grid: n_u(k) × n_v(k) cells, its points (i, j) at (i d / n_u, j d / n_v) of the chart
+  auto n_u = [&](std::size_t k) { return counts ? (*counts)[k][0] : d; };
+  auto n_v = [&](std::size_t k) { return counts ? (*counts)[k][1] : d; };
+  std::vector<std::size_t> offset(Q + 1, 0);
+  for(std::size_t k = 0; k < Q; ++k)
+  {
+    if(n_u(k) < 1 || n_v(k) < 1) internal::throw_invalid_input("extract_quad_soup: the counts must be at least 1");
+    offset[k + 1] = offset[k] + std::size_t(n_u(k) + 1) * std::size_t(n_v(k) + 1);
+  }
+  auto key = [&](std::size_t k, long i, long j) {
+    return offset[k] + static_cast<std::size_t>(j) * std::size_t(n_u(k) + 1) + static_cast<std::size_t>(i);
+  };
+  // the grid point of quad k at chart point x (on the grid)
+  auto key_at = [&](std::size_t k, const std::array<double, 2>& x) {
+    return key(k, std::lround(x[0] * n_u(k) / d), std::lround(x[1] * n_v(k) / d));
+  };
+  auto side_count = [&](std::size_t k, int j) { return j % 2 == 0 ? n_u(k) : n_v(k); };
   Quad_soup S;
-  std::vector<std::size_t> id(Q * per, none);
+  std::vector<std::size_t> id(offset[Q], none);
   std::size_t next = 0;
   S.node_point.resize(atlas.number_of_nodes());
   for(std::size_t n = 0; n < atlas.number_of_nodes(); ++n) S.node_point[n] = next++;
@@ -453,7 +476,7 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
     for(int j = 0; j < 4; ++j)
     {
       const auto c = atlas.corner_uv(j);
-      id[key(k, std::lround(c[0]), std::lround(c[1]))] = S.node_point[atlas.quad(k).corners[j]];
+      id[key_at(k, c)] = S.node_point[atlas.quad(k).corners[j]];
     }
   for(std::size_t k = 0; k < Q; ++k)
     for(int j = 0; j < 4; ++j)
@@ -462,21 +485,23 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
       const auto dir = Chart_transition::rotate(j, {1., 0.});
       const Quasi_dual_atlas::Quad& q = atlas.quad(k);
       const Chart_transition to_neighbor = q.from_neighbor[j].inverse();
-      for(int s = 1; s < d; ++s)
+      const int n = side_count(k, j);
+      const double step = double(d) / n;
+      for(int s = 1; s < n; ++s)
       {
-        const std::array<double, 2> x{c[0] + s * dir[0], c[1] + s * dir[1]};
-        std::size_t& mine = id[key(k, std::lround(x[0]), std::lround(x[1]))];
+        const std::array<double, 2> x{c[0] + s * step * dir[0], c[1] + s * step * dir[1]};
+        std::size_t& mine = id[key_at(k, x)];
         if(mine != none) continue;
         if(q.neighbor[j] == none) { mine = next++; continue; }   // a border side
         const auto y = to_neighbor(x);
-        std::size_t& theirs = id[key(q.neighbor[j], std::lround(y[0]), std::lround(y[1]))];
+        std::size_t& theirs = id[key_at(q.neighbor[j], y)];
         if(theirs == none) theirs = next++;
         mine = theirs;
       }
     }
   for(std::size_t k = 0; k < Q; ++k)
-    for(int j = 1; j < d; ++j)
-      for(int i = 1; i < d; ++i) id[key(k, i, j)] = next++;
+    for(int j = 1; j < n_v(k); ++j)
+      for(int i = 1; i < n_u(k); ++i) id[key(k, i, j)] = next++;
 
   // walk the segment s → p (s in quad k's square) across the sides p lies beyond
   auto walk = [&](std::size_t& k, std::array<double, 2> s, std::array<double, 2>& p, Chart_transition& T) {
@@ -578,6 +603,45 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
     const double lo_u = (std::min)({a[0][0], a[1][0], a[2][0]}), hi_u = (std::max)({a[0][0], a[1][0], a[2][0]});
     const double lo_v = (std::min)({a[0][1], a[1][1], a[2][1]}), hi_v = (std::max)({a[0][1], a[1][1], a[2][1]});
     if(!(hi_u - lo_u < 4. * d + 4) || !(hi_v - lo_v < 4. * d + 4)) continue;   // a wild triangle: leave it
+    if(counts)
+    {
+      // the quads the triangle reaches: its own and those its corners and edge midpoints lie in
+      std::vector<std::pair<std::size_t, Chart_transition>> reached{{k, Chart_transition()}};
+      for(int c = 0; c < 6; ++c)
+      {
+        std::array<double, 2> p = c < 3 ? a[c] : std::array<double, 2>{0.5 * (a[c - 3][0] + a[(c - 2) % 3][0]), 0.5 * (a[c - 3][1] + a[(c - 2) % 3][1])};
+        std::size_t kp = k;
+        Chart_transition Tp;
+        if(!walk(kp, centroid, p, Tp)) continue;
+        bool seen = false;
+        for(const auto& r : reached) seen = seen || r.first == kp;
+        if(!seen) reached.emplace_back(kp, Tp);
+      }
+      const auto& fv = C.face_vertices[t];
+      for(const auto& r : reached)
+      {
+        const std::size_t kp = r.first;
+        std::array<std::array<double, 2>, 3> b;
+        for(int c = 0; c < 3; ++c) b[c] = r.second(a[c]);
+        const double nu = n_u(kp), nv = n_v(kp);
+        const double u0 = (std::max)(0., (std::min)({b[0][0], b[1][0], b[2][0]})), u1 = (std::min)(double(d), (std::max)({b[0][0], b[1][0], b[2][0]}));
+        const double v0 = (std::max)(0., (std::min)({b[0][1], b[1][1], b[2][1]})), v1 = (std::min)(double(d), (std::max)({b[0][1], b[1][1], b[2][1]}));
+        for(long j = static_cast<long>(std::ceil(v0 * nv / d - 1e-9)); j <= static_cast<long>(std::floor(v1 * nv / d + 1e-9)); ++j)
+          for(long i = static_cast<long>(std::ceil(u0 * nu / d - 1e-9)); i <= static_cast<long>(std::floor(u1 * nu / d + 1e-9)); ++i)
+          {
+            const std::array<double, 2> x{double(i) * d / nu, double(j) * d / nv};
+            const auto l = internal::barycentric(b[0], b[1], b[2], x);
+            const double m = (std::min)({l[0], l[1], l[2]});
+            if(m < -1e-9) continue;
+            const std::size_t g = id[key(kp, i, j)];
+            if(m <= score[g]) continue;
+            score[g] = m;
+            for(int c = 0; c < 3; ++c)
+              S.points[g][c] = l[0] * geometry.point[fv[0]][c] + l[1] * geometry.point[fv[1]][c] + l[2] * geometry.point[fv[2]][c];
+          }
+      }
+      continue;
+    }
     for(long j = static_cast<long>(std::ceil(lo_v - 1e-9)); j <= static_cast<long>(std::floor(hi_v + 1e-9)); ++j)
       for(long i = static_cast<long>(std::ceil(lo_u - 1e-9)); i <= static_cast<long>(std::floor(hi_u + 1e-9)); ++i)
       {
@@ -600,8 +664,8 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
       }
   }
   for(std::size_t k = 0; k < Q; ++k)
-    for(int j = 0; j < d; ++j)
-      for(int i = 0; i < d; ++i)
+    for(int j = 0; j < n_v(k); ++j)
+      for(int i = 0; i < n_u(k); ++i)
       {
         S.quads.push_back({id[key(k, i, j)], id[key(k, i + 1, j)], id[key(k, i + 1, j + 1)], id[key(k, i, j + 1)]});
         S.quad_patch.push_back(k);
@@ -609,21 +673,26 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
   // the layout's lines: every quad side once (a glued pair gives the same points, either way
   // round), and for an even d the four half-diagonals centre → corner (the primal complex's arcs)
   {
-    std::set<std::vector<std::size_t>> seen;
+    std::map<std::vector<std::size_t>, std::size_t> seen;
+    S.quad_side_lines.resize(Q);
     for(std::size_t k = 0; k < Q; ++k)
       for(int j = 0; j < 4; ++j)
       {
         const auto c = atlas.corner_uv(j);
         const auto dir = Chart_transition::rotate(j, {1., 0.});
+        const int n = side_count(k, j);
+        const double step = double(d) / n;
         std::vector<std::size_t> line;
-        for(int s = 0; s <= d; ++s) line.push_back(id[key(k, std::lround(c[0] + s * dir[0]), std::lround(c[1] + s * dir[1]))]);
+        for(int s = 0; s <= n; ++s) line.push_back(id[key_at(k, {c[0] + s * step * dir[0], c[1] + s * step * dir[1]})]);
         std::vector<std::size_t> canonical = line;
         if(canonical.back() < canonical.front() || (canonical.back() == canonical.front() && canonical.size() > 2 &&
                                                      canonical[canonical.size() - 2] < canonical[1]))
           std::reverse(canonical.begin(), canonical.end());
-        if(seen.insert(canonical).second) S.side_points.push_back(line);
+        const auto it = seen.emplace(canonical, S.side_points.size());
+        if(it.second) S.side_points.push_back(line);
+        S.quad_side_lines[k][j] = it.first->second;
       }
-    if(d % 2 == 0)
+    if(d % 2 == 0 && !counts)
       for(std::size_t k = 0; k < Q; ++k)
         for(int j = 0; j < 4; ++j)
         {
@@ -668,6 +737,69 @@ inline Quad_soup extract_quad_soup(const Quasi_dual_atlas& atlas, const Seamless
   if(C.number_of_edges() > 0) internal::place_border_points(S, C, geometry);
   S.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return S;
+}
+
+/// Per-chain grid counts for extract_quad_soup() (ALGORITHMS.md §6.1), so that quads keep about
+/// one size on long thin quads of the layout: the sides tied through opposite sides of a quad and
+/// through gluing form chains, L the mean length of a chain's sides measured along the side lines
+/// of `uniform` (the d × d extraction of the same atlas) and h the grid step for which the quads'
+/// count is the d × d grid's (Σ_k L_u L_v = Q d² h²). A chain keeps d unless L / h is over 1.5 d
+/// or under d / 1.5, and gets max(1, round(L / h)) then: the layouts are nearly square, and
+/// counts of d ± 1 on chains through quads of very different lengths gave more inverted quads
+/// than they saved (face.off 28 → 66 with every chain counted, 63 with this rule). Per quad:
+/// {columns along sides 0 and 2, rows along sides 1 and 3}.
+inline std::vector<std::array<int, 2>> chain_counts(const Quasi_dual_atlas& atlas, const Quad_soup& uniform)
+{
+  const std::size_t Q = atlas.number_of_quads(), none = Quasi_dual_atlas::none;
+  const int d = atlas.subdivision();
+  if(uniform.quad_side_lines.size() != Q) internal::throw_invalid_input("chain_counts: the soup is not this atlas's extraction");
+  std::vector<std::size_t> parent(4 * Q);
+  for(std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto find = [&](std::size_t i) {
+    while(parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  auto unite = [&](std::size_t a, std::size_t b) {
+    a = find(a);
+    b = find(b);
+    if(a != b) parent[(std::max)(a, b)] = (std::min)(a, b);
+  };
+  for(std::size_t k = 0; k < Q; ++k)
+  {
+    unite(4 * k, 4 * k + 2);
+    unite(4 * k + 1, 4 * k + 3);
+    const Quasi_dual_atlas::Quad& q = atlas.quad(k);
+    for(int j = 0; j < 4; ++j)
+      if(q.neighbor[j] != none) unite(4 * k + std::size_t(j), 4 * q.neighbor[j] + std::size_t(q.neighbor_side[j]));
+  }
+  std::vector<double> length(4 * Q, 0.), members(4 * Q, 0.);
+  for(std::size_t k = 0; k < Q; ++k)
+    for(int j = 0; j < 4; ++j)
+    {
+      const std::vector<std::size_t>& line = uniform.side_points[uniform.quad_side_lines[k][j]];
+      double L = 0;
+      for(std::size_t i = 1; i < line.size(); ++i)
+      {
+        const auto& a = uniform.points[line[i - 1]];
+        const auto& b = uniform.points[line[i]];
+        L += std::sqrt(CGAL::square(a[0] - b[0]) + CGAL::square(a[1] - b[1]) + CGAL::square(a[2] - b[2]));
+      }
+      length[find(4 * k + std::size_t(j))] += L;
+      members[find(4 * k + std::size_t(j))] += 1;
+    }
+  auto mean = [&](std::size_t side) { const std::size_t r = find(side); return length[r] / members[r]; };
+  double area = 0;
+  for(std::size_t k = 0; k < Q; ++k) area += mean(4 * k) * mean(4 * k + 1);
+  std::vector<std::array<int, 2>> counts(Q, {d, d});
+  if(!(area > 0) || !std::isfinite(area)) return counts;
+  const double h = std::sqrt(area / (double(Q) * d * d));
+  for(std::size_t k = 0; k < Q; ++k)
+    for(int a = 0; a < 2; ++a)
+    {
+      const double want = mean(4 * k + std::size_t(a)) / h;
+      if(want > 1.5 * d || want < d / 1.5) counts[k][a] = (std::max)(1, static_cast<int>(std::lround(want)));
+    }
+  return counts;
 }
 
 /// The primal complex's quads from the grid of a quasi-dual atlas with an even subdivision 2p.

@@ -12,6 +12,7 @@ CGAL_SQ_NP(subdivision_t,                           subdivision,                
 CGAL_SQ_NP(orientation_weight_t,                    orientation_weight,                    orientation_weight)
 CGAL_SQ_NP(alignment_weight_t,                      alignment_weight,                      alignment_weight)
 CGAL_SQ_NP(use_quasi_dual_complex_t,                use_quasi_dual_complex,                use_quasi_dual_complex)
+CGAL_SQ_NP(per_chain_subdivision_t,                 per_chain_subdivision,                 per_chain_subdivision)
 CGAL_SQ_NP(number_of_candidate_eigenfunctions_t,    number_of_candidate_eigenfunctions,    number_of_candidate_eigenfunctions)
 CGAL_SQ_NP(feature_angle_t,                         feature_angle,                         feature_angle)
 CGAL_SQ_NP(node_vertices_t,                         node_vertices,                         node_vertices)
