@@ -881,6 +881,41 @@ SQ::Quasi_dual_atlas square_atlas(const Mesh& m, int d)
   return SQ::Quasi_dual_atlas(msc, d);
 }
 
+BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
+{
+  // the stress set at the sizes the pipeline asks for (a few hundred saddles, d = 3) instead of
+  // the coarse layouts above: no quad inverted, every corner's scaled Jacobian positive, and half
+  // the layouts or more within 1 % of the diagonal (the rest reach about 2 %, not investigated:
+  // their layouts have nodes of valence 7–9)
+  std::mt19937 rng(5);
+  std::vector<double> distances;
+  for(int trial = 0; trial < 10; ++trial)
+  {
+    const Mesh m = trial % 2 ? torus(160, 80) : unit_sphere(4);
+    const long chi = long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces());
+    MSC msc(m, random_field(m, rng, 16, 30.));
+    msc.simplify(0.01);
+    msc.remove_low_valence_extrema(3);
+    BOOST_TEST_REQUIRE(msc.saddles().size() > 100u);
+    const SQ::Quasi_dual_atlas A(msc, 3);
+    BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+    const auto G = SQ::make_layout_geometry(m);
+    const auto S = SQ::compute_seamless_parameterization(A, G);
+    SQ::Quad_soup soup = SQ::extract_quad_soup(A, S, G);
+    SQ::relax_quad_soup(soup, A.complex(), G, 3);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == chi);
+    BOOST_TEST(Qm.inverted_quads == 0u, "trial " << trial);
+    BOOST_TEST(Qm.scaled_jacobian_min > 0, "trial " << trial);
+    distances.push_back(Qm.hausdorff_relative);
+  }
+  std::sort(distances.begin(), distances.end());
+  BOOST_TEST_MESSAGE("fine random fields: Hausdorff from " << distances.front() << " to " << distances.back());
+  BOOST_TEST(distances[distances.size() / 2 - 1] < 0.01);
+}
+
 BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
 {
   // The Neumann product cos 2x cos 2y on [0,π]²: extrema at the 3 × 3 points (iπ/2, jπ/2),

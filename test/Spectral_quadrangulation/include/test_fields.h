@@ -51,8 +51,9 @@ inline Eigen::VectorXd figure_2_field(int N, double eps = 0., unsigned seed = 0)
   return f;
 }
 
-// f = Σ random smooth modes of low frequency (a "random smooth field")
-inline Eigen::VectorXd random_field(const Mesh& m, std::mt19937& rng, int modes = 5)
+// f = Σ random smooth modes of low frequency (a "random smooth field"); `frequency` scales the
+// wave numbers (over the bounding box's size)
+inline Eigen::VectorXd random_field(const Mesh& m, std::mt19937& rng, int modes = 5, double frequency = 6.)
 {
   std::normal_distribution<double> g(0., 1.);
   Eigen::VectorXd f = Eigen::VectorXd::Zero(m.number_of_vertices());
@@ -61,7 +62,8 @@ inline Eigen::VectorXd random_field(const Mesh& m, std::mt19937& rng, int modes 
   const double size = std::max({box.xmax() - box.xmin(), box.ymax() - box.ymin(), box.zmax() - box.zmin()});
   for(int k = 0; k < modes; ++k)
   {
-    const double kx = g(rng) * 6 / size, ky = g(rng) * 6 / size, kz = g(rng) * 6 / size, phase = g(rng), amp = g(rng);
+    const double kx = g(rng) * frequency / size, ky = g(rng) * frequency / size, kz = g(rng) * frequency / size, phase = g(rng),
+                 amp = g(rng);
     for(auto v : m.vertices())
     {
       const Point& p = m.point(v);
