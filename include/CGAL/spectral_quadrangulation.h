@@ -1124,13 +1124,14 @@ inline double field_deviation(const Canonical_input& in, const Input_triangles& 
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   auto point = [&](std::size_t i) { return Point(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  const std::vector<Canonical_mesh::Face_index> face_at(faces(tm).begin(), faces(tm).end());   // the tree's order
   double sum = 0;
   std::size_t counted = 0;
   for(const auto& e : edges)
   {
     const Point a = point(e.first), b = point(e.second), m = CGAL::midpoint(a, b);
     const auto hit = tree.closest_point_and_index(m);
-    const auto f = *std::next(faces(tm).begin(), std::ptrdiff_t(hit.second));
+    const auto f = face_at[hit.second];
     Canonical_mesh::Vertex_index nearest;
     double best = std::numeric_limits<double>::infinity();
     for(auto v : vertices_around_face(halfedge(f, tm), tm))
