@@ -453,8 +453,8 @@ struct Run_options
   bool detect_features = false;
   double feature_angle = 0;
   bool primal = false;   // the primal complex's cells, from the quasi-dual grid of 2 × subdivision
-  bool complex_given = false;
-  bool per_chain = false;   // per-chain grid counts instead of d × d (chain_counts)   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
+  bool complex_given = false;   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
+  bool per_chain = false;       // per-chain grid counts instead of d × d (chain_counts)
 };
 
 template <class NPin>
