@@ -215,7 +215,8 @@ int main(int argc, char** argv)
               << ",\"seconds_selection\":" << t_selection << ",\"seconds_selection_eigenfunctions\":" << S.seconds_eigenfunctions
               << ",\"candidates\":" << S.candidates.size() << ",\"chosen_saddles\":" << S.candidates[S.chosen].saddles
               << ",\"e_square\":" << S.e_square << ",\"seconds_constrained\":" << t_constrained
-              << ",\"seconds_constrained_factorization\":" << C.seconds_factorization << ",\"iterations\":" << C.iterations
+              << ",\"seconds_constrained_factorization\":" << C.seconds_factorization
+              << ",\"seconds_constrained_assembly\":" << C.seconds_assembly << ",\"iterations\":" << C.iterations
               << ",\"converged\":" << (C.converged ? "true" : "false") << ",\"peak_memory_mb\":" << peak_memory_mb() << "}"
               << std::endl;
     return 0;

@@ -96,7 +96,8 @@ struct Constrained_eigenfunction
   bool lanczos = false;                    ///< the Lanczos variant gave the result
   std::size_t node_constraints = 0;        ///< rows c_u = c_v = 0 imposed
   std::size_t dependent_node_constraints = 0; ///< of them, dropped as linearly dependent
-  double seconds_factorization = 0, seconds_iteration = 0;
+  double seconds_factorization = 0, seconds_iteration = 0;   ///< A formed and factorized; the iteration
+  double seconds_assembly = 0;             ///< the part of seconds_factorization that forms A
 };
 
 namespace internal {
@@ -278,6 +279,7 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   const double eps = 1e-10 * A.diagonal().sum() / D.sum();
   A += eps * ops.mass_matrix();
   A.makeCompressed();
+  const double seconds_assembly = std::chrono::duration<double>(Clock::now() - t0).count();
 
   auto solver = internal::make_spd_solver(np);
   solver.factor(A, "constrained eigenproblem matrix");
@@ -320,6 +322,7 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
     if(m > 0) y -= Z * (Schur_pinv * (C * y));
   };
   R.seconds_factorization = std::chrono::duration<double>(Clock::now() - t0).count();
+  R.seconds_assembly = seconds_assembly;
 
   const auto t1 = Clock::now();
   Eigen::VectorXd f = start;
