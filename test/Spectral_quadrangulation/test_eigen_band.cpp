@@ -278,6 +278,11 @@ BOOST_AUTO_TEST_CASE(spd_models_agree)
   cholmod_solver.factor(A);
   const Eigen::VectorXd z = cholmod_solver.solve(rhs);
   BOOST_TEST((x - z).lpNorm<Eigen::Infinity>() <= 1e-10 * x.lpNorm<Eigen::Infinity>());
+  SQ::internal::SPD_solver<SQ::Cholmod_simplicial_sparse_linear_solver> simplicial_solver;
+  simplicial_solver.factor(A);
+  const Eigen::VectorXd w = simplicial_solver.solve(rhs);
+  BOOST_TEST((A * w - rhs).norm() <= 1e-12 * rhs.norm());
+  BOOST_TEST((x - w).lpNorm<Eigen::Infinity>() <= 1e-10 * x.lpNorm<Eigen::Infinity>());
 #endif
 
   // the named parameter selects the model

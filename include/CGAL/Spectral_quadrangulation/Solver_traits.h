@@ -4,7 +4,14 @@
 // Sparse SPD solves of the package (the constrained eigenproblem's A, the Dirichlet systems of
 // the parameterization) go through a model of CGAL's `SparseLinearAlgebraWithFactorTraits_d`,
 // as in Heat_method_3 and PMP's fair(). The default is CHOLMOD's supernodal LLᵀ when the build
-// found SuiteSparse (macro CGAL_SQ_USE_CHOLMOD), else Eigen's SimplicialLDLT.
+// found SuiteSparse (macro CGAL_SQ_USE_CHOLMOD), else Eigen's SimplicialLDLT. The supernodal
+// factors go through the system BLAS, and the outputs depend on it (elephant: 2907 quads with
+// Debian's reference BLAS, 2502 with OpenBLAS); CHOLMOD's simplicial LLᵀ
+// (Cholmod_simplicial_sparse_linear_solver) calls no BLAS, and with it the outputs were the same
+// files under both (elephant, mech-holes-shark, rocker-arm with field and features). It is not
+// the default: its outputs are other ones again (mech-holes-shark 45 inverted quads instead of
+// 41), and it is slower on large meshes (fandisk subdivided to 414k vertices: parameterization
+// 46.5 → 58.9 s), though a little faster up to 45k vertices with the reference BLAS.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_SOLVER_TRAITS_H
 #define CGAL_SPECTRAL_QUADRANGULATION_SOLVER_TRAITS_H
 
@@ -30,9 +37,14 @@ typedef CGAL::Eigen_solver_traits<Eigen::SimplicialLDLT<CGAL::Eigen_sparse_matri
   Eigen_sparse_linear_solver;
 
 #ifdef CGAL_SQ_USE_CHOLMOD
-/// CHOLMOD's supernodal LLᵀ behind CGAL's solver interface (SPD matrices only).
+/// CHOLMOD's supernodal LLᵀ behind CGAL's solver interface (SPD matrices only); its dense blocks
+/// go through the system BLAS.
 typedef CGAL::Eigen_solver_traits<Eigen::CholmodSupernodalLLT<CGAL::Eigen_sparse_matrix<double>::EigenType>>
   Cholmod_sparse_linear_solver;
+/// CHOLMOD's simplicial LLᵀ behind CGAL's solver interface (SPD matrices only): no BLAS, so the
+/// outputs do not depend on the system's.
+typedef CGAL::Eigen_solver_traits<Eigen::CholmodSimplicialLLT<CGAL::Eigen_sparse_matrix<double>::EigenType>>
+  Cholmod_simplicial_sparse_linear_solver;
 typedef Cholmod_sparse_linear_solver Default_sparse_linear_solver;
 #else
 typedef Eigen_sparse_linear_solver Default_sparse_linear_solver;
