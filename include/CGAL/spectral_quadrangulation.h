@@ -1065,6 +1065,18 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   return R;
 }
 
+// The seconds of P's stages added to R's (not the total, which the caller measures or adds).
+inline void add_stage_seconds(Quadrangulation_report& R, const Quadrangulation_report& P)
+{
+  R.seconds_operators += P.seconds_operators;
+  R.seconds_direction_field += P.seconds_direction_field;
+  R.seconds_eigenfunctions += P.seconds_eigenfunctions;
+  R.seconds_selection += P.seconds_selection;
+  R.seconds_constrained += P.seconds_constrained;
+  R.seconds_parameterization += P.seconds_parameterization;
+  R.seconds_extraction += P.seconds_extraction;
+}
+
 // Adds the counts and seconds of a component's report `P` to `R`.
 inline void add_component_report(Quadrangulation_report& R, const Quadrangulation_report& P, bool largest)
 {
@@ -1100,13 +1112,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.orientation_energy += P.orientation_energy;
   R.alignment_energy += P.alignment_energy;
   R.residual_energy += P.residual_energy;
-  R.seconds_operators += P.seconds_operators;
-  R.seconds_direction_field += P.seconds_direction_field;
-  R.seconds_eigenfunctions += P.seconds_eigenfunctions;
-  R.seconds_selection += P.seconds_selection;
-  R.seconds_constrained += P.seconds_constrained;
-  R.seconds_parameterization += P.seconds_parameterization;
-  R.seconds_extraction += P.seconds_extraction;
+  add_stage_seconds(R, P);
 }
 
 // The mean angle in degrees (in [0, 45]) between the quads' edges (each once) and the user's
@@ -1191,13 +1197,7 @@ Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, cons
   // the seconds are those of both runs
   Quadrangulation_report& kept = primal_better ? P : R;
   const Quadrangulation_report& dropped = &kept == &P ? R : P;
-  kept.seconds_operators += dropped.seconds_operators;
-  kept.seconds_direction_field += dropped.seconds_direction_field;
-  kept.seconds_eigenfunctions += dropped.seconds_eigenfunctions;
-  kept.seconds_selection += dropped.seconds_selection;
-  kept.seconds_constrained += dropped.seconds_constrained;
-  kept.seconds_parameterization += dropped.seconds_parameterization;
-  kept.seconds_extraction += dropped.seconds_extraction;
+  add_stage_seconds(kept, dropped);
   kept.seconds_total += dropped.seconds_total;
   if(&kept == &P) out = std::move(other);
   return kept;
