@@ -4,7 +4,8 @@
 // usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]
 //                      [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]
 //                      [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal | --quasi-dual]
-//                      [--per-chain] [--threads N] [--report FILE.json] [--complex FILE] [--quiet]
+//                      [--per-chain] [--hessian-orientation] [--uniform-size] [--threads N] [--report FILE.json]
+//                      [--complex FILE] [--quiet]
 // Files are plain numbers in the input's vertex order: --sizing one relative edge length per
 // vertex, --direction one vector (3 numbers) per vertex, --features vertex-index pairs (one
 // edge each), --nodes vertex indices. --complex writes the layout's lines (the quad sides of the
@@ -12,6 +13,9 @@
 // `l` elements when FILE ends in .obj, else CGAL's polylines text (one line "n x1 y1 z1 ... xn yn zn"
 // per polyline).
 // --per-chain gives each chain of layout sides its own grid count (per_chain_subdivision).
+// Along a --direction FILE the package uses two stripe fields and the field's own sizing;
+// --hessian-orientation asks for the paper's orientation term (use_stripe_orientation(false)),
+// --uniform-size for one size (use_direction_sizing(false)); a --sizing FILE also gives one.
 // --primal and --quasi-dual ask for that complex; without either the package chooses (the
 // quasi-dual one, and along a user direction field the primal one when it follows the field better).
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
@@ -73,13 +77,14 @@ int main(int argc, char** argv)
   int d = 0;   // automatic
   double edge_length = 0;
   int threads = 0;
-  bool per_chain = false;
+  bool per_chain = false, hessian_orientation = false, uniform_size = false;
   int complex = -1;   // -1: the package's choice (quasi-dual, primal tried along a user field), 0 quasi-dual, 1 primal
   std::string sizing_file, direction_file, features_file, nodes_file;
   const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]\n"
                       "                     [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]\n"
                       "                     [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal | --quasi-dual]\n"
-                      "                     [--per-chain] [--threads N] [--report FILE.json] [--complex FILE] [--quiet]\n"
+                      "                     [--per-chain] [--hessian-orientation] [--uniform-size] [--threads N]\n"
+                      "                     [--report FILE.json] [--complex FILE] [--quiet]\n"
                       "INPUT defaults to CGAL's meshes/elephant.off, OUTPUT to <input-stem>_quad.off.\n"
                       "FILEs hold plain numbers in the input's vertex order: --sizing one relative edge length per vertex,\n"
                       "--direction one vector (x y z) per vertex, --features vertex-index pairs (one edge each),\n"
@@ -101,6 +106,8 @@ int main(int argc, char** argv)
     else if(arg == "--primal") complex = 1;
     else if(arg == "--quasi-dual") complex = 0;
     else if(arg == "--per-chain") per_chain = true;
+    else if(arg == "--hessian-orientation") hessian_orientation = true;
+    else if(arg == "--uniform-size") uniform_size = true;
     else if(arg == "--subdivision") d = static_cast<int>(value());
     else if(arg == "--orientation-weight") w1 = value();
     else if(arg == "--alignment-weight") w2 = value();
@@ -207,7 +214,8 @@ int main(int argc, char** argv)
     auto run = [&](const auto& np) {
       const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet})
                          .sizing_map(sizing).node_vertices(nodes).layout_polylines(std::back_inserter(lines))
-                         .per_chain_subdivision(per_chain);
+                         .per_chain_subdivision(per_chain).use_stripe_orientation(!direction_file.empty() && !hessian_orientation)
+                         .use_direction_sizing(!direction_file.empty() && sizing_file.empty() && !uniform_size);
       auto with_complex = [&](const auto& np4) {
         if(complex < 0) return CGAL::spectral_quadrangulate(mesh, quads, np4);
         return CGAL::spectral_quadrangulate(mesh, quads, np4.use_quasi_dual_complex(complex == 0));

@@ -22,6 +22,7 @@
 #include <CGAL/Spectral_quadrangulation/Morse_smale_complex.h>
 #include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
 #include <CGAL/Spectral_quadrangulation/direction_field.h>
+#include <CGAL/Spectral_quadrangulation/direction_sizing.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
@@ -89,6 +90,9 @@ struct Quadrangulation_report
   double orientation_energy = 0, alignment_energy = 0, residual_energy = 0; ///< of the field used
   std::size_t direction_singularities = 0;    ///< of the automatic cross field
   bool primal_complex = false;                ///< the quads are the primal complex's cells (else the quasi-dual's)
+  bool stripe_orientation = false;            ///< the constrained field was two stripe fields (use_stripe_orientation)
+  bool direction_sizing = false;              ///< the sizes followed the direction field (use_direction_sizing)
+  double direction_sizing_range = 1;          ///< then the largest over the smallest relative edge length
   /// With a user direction map: the mean angle in degrees (in [0, 45]) between the output's edges and the
   /// field modulo 90° (each edge against the field at the input vertex nearest its midpoint); 0 otherwise.
   double field_deviation = 0;
@@ -455,6 +459,8 @@ struct Run_options
   bool primal = false;   // the primal complex's cells, from the quasi-dual grid of 2 × subdivision
   bool complex_given = false;   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
   bool per_chain = false;       // per-chain grid counts instead of d × d (chain_counts)
+  bool stripes = false;         // the orientation as two stripe fields (Constrained_eigenproblem_options::stripes)
+  bool direction_sizing = false; // the sizing of the direction field (compute_direction_sizing)
 };
 
 template <class NPin>
@@ -505,6 +511,13 @@ Run_options read_run_options(const NPin& np)
   o.primal = !choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true);
   o.complex_given = !is_default_parameter<NPin, internal_np::use_quasi_dual_complex_t>::value;
   o.per_chain = choose_parameter(get_parameter(np, internal_np::per_chain_subdivision), false);
+  // with a user direction map, its quads follow it through two stripe fields, sized by the
+  // field's own flattening (torus.off, field at 20° to the parallels, default size: 17.3° mean
+  // deviation with the paper's Hessian term and one size, 8.9° with both)
+  constexpr bool user_sizing = !is_default_parameter<NPin, internal_np::sizing_map_t>::value;
+  o.stripes = choose_parameter(get_parameter(np, internal_np::use_stripe_orientation), user_direction);
+  o.direction_sizing = choose_parameter(get_parameter(np, internal_np::use_direction_sizing), user_direction && !user_sizing);
+  if(o.direction_sizing && !user_direction) throw_invalid_input("use_direction_sizing(true) needs a direction_map");
   if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
   {
     o.detect_features = true;
@@ -754,7 +767,18 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
 
   begin_stage(Quadrangulation_stage::operators);
   auto t = Clock::now();
-  const auto sizing = parameters::combine(snp, parameters::sizing_map(in.sizing));
+  // relative edge lengths: the user's (1 by default), or those the direction field asks for
+  std::vector<double> h(num_vertices(tm));
+  for(auto v : vertices(tm)) h[std::size_t(v)] = in.sizing[v];
+  if(o.direction_sizing && in.has_direction)
+  {
+    std::vector<double> field(h.size(), 1.);
+    const Direction_sizing_report S = compute_direction_sizing(tm, in.direction, CGAL::make_property_map(field), snp);
+    for(std::size_t i = 0; i < h.size(); ++i) h[i] *= field[i];   // times a sizing_map given with it
+    R.direction_sizing = true;
+    R.direction_sizing_range = S.largest / S.smallest;
+  }
+  const auto sizing = parameters::combine(snp, parameters::sizing_map(CGAL::make_property_map(h)));
   Discrete_operators ops = in.has_direction
                              ? Spectral_quadrangulation::compute_discrete_operators(tm, parameters::combine(sizing, parameters::direction_map(in.direction)))
                              : Spectral_quadrangulation::compute_discrete_operators(tm, sizing);
@@ -858,6 +882,8 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // the constrained eigenproblem from the selected eigenfunction; its layout is used when valid
   // and within ±15 % of the size (else the selection's, reported)
   std::optional<Quasi_dual_atlas> constrained_atlas;
+  std::function<std::optional<Quasi_dual_atlas>(int)> constrained_layout_of;
+  int constrained_fields = 0, next_constrained_field = 0;   // layouts of the constrained field(s) tried so far
   const bool align = w2 > 0 && lines.number_of_edges > 0;
   if(w1 > 0 || align || !in.nodes.empty())
   {
@@ -870,16 +896,27 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     co.orientation_weights = orientation_weights;
     if(align) co.alignment = feature_alignment(tm, lines, snp);
     co.node_vertices = in.nodes;
+    co.stripes = o.stripes;
+    R.stripe_orientation = o.stripes && w1 > 0;
     const Constrained_eigenfunction C = solve_constrained_eigenproblem(ops, selection.eigenvalue, selection.f, co, snp);
     R.constrained = true;
     R.iterations = C.iterations;
     R.converged = C.converged;
-    const Eigen::VectorXd g = amplitude_normalized(ops, Eigen::MatrixXd(C.f), selection.eigenvalue, snp).col(0);
-    const Morse_smale_complex<Canonical_mesh> msc = simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), snp);
-    Quasi_dual_atlas candidate(msc, d);
-    if(candidate.is_valid() && std::abs(double(layout_patches(msc)) - patches) <= 0.15 * patches)
+    constrained_layout_of = [&, C](int k) -> std::optional<Quasi_dual_atlas> {
+      // k = 0: the field; k = 1 (stripes only): the other sum of the two stripe fields, the
+      // same waves half a period apart, whose complex is another one
+      const Eigen::VectorXd f = k == 0 ? C.f : Eigen::VectorXd(C.stripe_u - C.stripe_v);
+      const Eigen::VectorXd g = amplitude_normalized(ops, Eigen::MatrixXd(f), selection.eigenvalue, snp).col(0);
+      const Morse_smale_complex<Canonical_mesh> msc = simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), snp);
+      Quasi_dual_atlas candidate(msc, d);
+      if(candidate.is_valid() && std::abs(double(layout_patches(msc)) - patches) <= 0.15 * patches) return candidate;
+      return std::nullopt;
+    };
+    constrained_fields = C.stripe_u.size() > 0 && (C.stripe_u - C.stripe_v).cwiseProduct(ops.D).dot(C.stripe_u - C.stripe_v) > 1e-16 ? 2 : 1;
+    for(; next_constrained_field < constrained_fields && !constrained_atlas; ++next_constrained_field)
+      constrained_atlas = constrained_layout_of(next_constrained_field);
+    if(constrained_atlas)
     {
-      constrained_atlas = std::move(candidate);
       R.constrained_layout = true;
       R.orientation_energy = C.orientation_energy;
       R.alignment_energy = C.alignment_energy;
@@ -935,6 +972,15 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // 45°: a node of valence 15 whose quads span the hole, 6 % of the diagonal off) gives way to the
   // selection's, when that is less than half as far; the report says so (constrained_layout)
   bool follow_field = bool(constrained_atlas);
+  // first the other stripe sum, kept when nearer and with no more inverted quads
+  for(; follow_field && best.distance > 0.02 * diagonal && next_constrained_field < constrained_fields; ++next_constrained_field)
+  {
+    check_stop(Quadrangulation_stage::extraction, false);
+    std::optional<Quasi_dual_atlas> A = constrained_layout_of(next_constrained_field);
+    if(!A) continue;
+    Layout_trial T = relaxed_layout(tm, input, *A, G, grid_lines, snp, per_chain);
+    if(T.distance < best.distance && T.inverted <= best.inverted) adopt(std::move(T), std::move(*A));
+  }
   if(follow_field && best.distance > 0.02 * diagonal)
   {
     check_stop(Quadrangulation_stage::extraction, false);
@@ -1091,6 +1137,9 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
     R.iterations = P.iterations;
     R.converged = P.converged;
     R.primal_complex = P.primal_complex;
+    R.stripe_orientation = P.stripe_orientation;
+    R.direction_sizing = P.direction_sizing;
+    R.direction_sizing_range = P.direction_sizing_range;
   }
   // weighted by the faces, divided by their total at the end (quadrangulate_components)
   R.field_deviation += P.field_deviation * double(P.output_faces);

@@ -8,6 +8,7 @@
 #include <CGAL/Spectral_quadrangulation/constrained_eigenproblem.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/direction_field.h>
+#include <CGAL/Spectral_quadrangulation/direction_sizing.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/eigenfunction_selection.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
@@ -281,6 +282,111 @@ BOOST_AUTO_TEST_CASE(quasi_dual_orientation_on_the_flat_torus)
   const SQ::Morse_smale_complex<Mesh> msc(m, R.f);
   BOOST_TEST(msc.saddles().size() == 100u);
   BOOST_TEST(msc.number_of_maxima() + msc.number_of_minima() == 100u);
+}
+
+BOOST_AUTO_TEST_CASE(stripes_are_two_perpendicular_waves)
+{
+  // quasi-dual frames at θ = atan2(4, 3) − 45° (8.13°): the stripe fields vary along u' = θ + 45°
+  // and v', i.e. they are the waves k = (3, 4) and (−4, 3) of the λ = 25 cluster, exact
+  // eigenfunctions with no gradient across their frame; their sum cos a + cos b has
+  // det(k1, k2) = 25 maxima, 25 minima and 50 saddles on [0, 2π)²
+  const int N = 64;
+  const double h = 2 * pi / N;
+  const SQ::Discrete_operators ops = flat_torus_with_direction(N, std::atan2(4., 3.) - pi / 4);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0., 1.);
+  Eigen::VectorXd start = Eigen::VectorXd::Zero(N * N);
+  for(auto [a, b] : std::vector<std::pair<int, int>>{{5, 0}, {0, 5}, {3, 4}, {4, 3}, {3, -4}, {4, -3}})
+  {
+    const double p = g(rng), c = g(rng) * ((a == 3 && b == 4) || (a == 4 && b == -3) ? 0.3 : 1.);   // the two waves weak
+    for(int v = 0; v < N * N; ++v) start[v] += c * std::cos(a * (v % N) * h + b * (v / N) * h + p);
+  }
+  auto wave_pair = [&](int a, int b) {
+    Eigen::MatrixXd B(N * N, 2);
+    for(int v = 0; v < N * N; ++v)
+    {
+      const double t = a * (v % N) * h + b * (v / N) * h;
+      B(v, 0) = std::cos(t);
+      B(v, 1) = std::sin(t);
+    }
+    return B;
+  };
+  const Eigen::MatrixXd K1 = wave_pair(3, 4), K2 = wave_pair(-4, 3);
+  Eigen::MatrixXd both(N * N, 4);
+  both << K1, K2;
+  SQ::Constrained_eigenproblem_options o;
+  o.frame_rotation = pi / 4;
+  o.stripes = true;
+  const SQ::Constrained_eigenfunction R = SQ::solve_constrained_eigenproblem(ops, 25., start, o);
+  BOOST_TEST(R.converged);
+  BOOST_TEST_REQUIRE(R.stripe_u.size() == N * N);
+  BOOST_TEST(outside_span(K1, R.stripe_u) < 0.01, "u stripes outside (3,4): " << outside_span(K1, R.stripe_u));
+  BOOST_TEST(outside_span(K2, R.stripe_v) < 0.01, "v stripes outside (-4,3): " << outside_span(K2, R.stripe_v));
+  BOOST_TEST(outside_span(both, R.f) < 0.01);
+  BOOST_TEST(outside_span(both, start) > 0.5);   // the start was not there
+  // both waves, equally strong
+  for(const Eigen::MatrixXd* B : {&K1, &K2})
+  {
+    const double share = 1 - std::pow(outside_span(*B, R.f), 2);
+    BOOST_TEST(std::abs(share - 0.5) < 0.05, "share of one wave " << share);
+  }
+  const Mesh m = flat_torus(N, N, h);
+  const SQ::Morse_smale_complex<Mesh> msc(m, R.f);
+  BOOST_TEST(msc.saddles().size() == 50u);
+  BOOST_TEST(msc.number_of_maxima() == 25u);
+  BOOST_TEST(msc.number_of_minima() == 25u);
+}
+
+BOOST_AUTO_TEST_CASE(direction_sizing_flattens_a_torus_of_revolution)
+{
+  // the metric ρ²(dφ² + ds²) of a torus of revolution is flat once divided by ρ²: the field's
+  // sizing is h ∝ ρ for any field at a constant angle to the parallels (no singularity)
+  const Mesh m = torus(96, 40, 1., 0.4);
+  for(double turn : {0., 20., 45.})
+  {
+    const double c = std::cos(turn * pi / 180), s = std::sin(turn * pi / 180);
+    std::vector<Vector> field;
+    std::vector<double> rho;
+    for(auto v : m.vertices())
+    {
+      const Point& p = m.point(v);
+      const double r = std::hypot(p.x(), p.y());
+      const Vector parallel(-p.y() / r, p.x() / r, 0.);
+      const Vector normal(p.x() - p.x() / r, p.y() - p.y() / r, p.z());   // from the core circle (R = 1)
+      const Vector meridian = CGAL::cross_product(normal, parallel);
+      field.push_back(c * parallel + s * meridian / std::sqrt(meridian.squared_length()));
+      rho.push_back(r);
+    }
+    std::vector<double> h(m.number_of_vertices(), 0.);
+    const SQ::Direction_sizing_report S =
+      SQ::compute_direction_sizing(m, CGAL::make_property_map(field), CGAL::make_property_map(h));
+    BOOST_TEST(S.singular_faces == 0u, turn << "°");
+    double lo = 1e300, hi = 0;
+    for(std::size_t i = 0; i < h.size(); ++i)
+    {
+      lo = std::min(lo, h[i] / rho[i]);
+      hi = std::max(hi, h[i] / rho[i]);
+    }
+    BOOST_TEST(hi / lo < 1.03, turn << "°: h/ρ from " << lo << " to " << hi);
+    BOOST_TEST(S.largest / S.smallest > 2.2);   // ρ from 0.6 to 1.4
+  }
+  // on a plane, one size; on a sphere the automatic field's eight cones are found (4χ quarters)
+  const Mesh square = planar_grid(20, 20);
+  std::vector<Vector> ex(square.number_of_vertices(), Vector(1, 0, 0));
+  std::vector<double> h(square.number_of_vertices(), 0.);
+  const SQ::Direction_sizing_report P = SQ::compute_direction_sizing(square, CGAL::make_property_map(ex), CGAL::make_property_map(h));
+  BOOST_TEST(P.largest / P.smallest < 1 + 1e-9);
+  const Mesh ball = unit_sphere(3);
+  const SQ::Direction_field F = SQ::compute_direction_field(ball);
+  Mesh copy = ball;
+  auto d = copy.add_property_map<Vertex, Vector>("v:d", Vector(0, 0, 0)).first;
+  SQ::direction_field_vectors(copy, F, d);
+  std::vector<double> hs(ball.number_of_vertices(), 0.);
+  const SQ::Direction_sizing_report B = SQ::compute_direction_sizing(copy, d, CGAL::make_property_map(hs));
+  BOOST_TEST(B.total_index_quarters == 8);
+  BOOST_TEST(B.singular_faces == std::size_t(F.number_of_singularities));
+  BOOST_TEST(B.smallest >= 0.25);
+  BOOST_TEST(B.largest <= 4.);
 }
 
 BOOST_AUTO_TEST_CASE(orientation_angle_decreases_with_the_weight)

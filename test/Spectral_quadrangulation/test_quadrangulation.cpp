@@ -1523,10 +1523,11 @@ double deviation_from_turned_field(const Mesh& q, double R, double degrees)
 
 BOOST_AUTO_TEST_CASE(the_complex_that_follows_the_field)
 {
-  // a thin torus of revolution (radii 1 and 1/4, like torus.off): along the parallels the
-  // quasi-dual complex follows the field (kept: within 10°); at 45° its frame is the parallels',
-  // where the constrained field degenerates into rings, and the primal complex, which follows the
-  // field itself, is taken; the reported deviation is the one measured here
+  // a thin torus of revolution (radii 1 and 1/4, like torus.off), the field along the parallels
+  // and at 45°: within 10° (stripe fields and the field's sizing); the reported deviation is the
+  // one measured here. The control: with the paper's Hessian term and one size, the quasi-dual
+  // frame at 45° is the parallels', where a function of the meridian angle alone has no mixed
+  // derivative, and the constrained field degenerates into rings
   Mesh m = torus(128, 32, 1., 0.25);
   for(double degrees : {0., 45.})
   {
@@ -1537,7 +1538,8 @@ BOOST_AUTO_TEST_CASE(the_complex_that_follows_the_field)
     BOOST_TEST_MESSAGE(degrees << "°: " << deviation << "° mean deviation, primal " << R.primal_complex);
     BOOST_TEST(deviation < 10., degrees << "°: " << deviation << "°");
     BOOST_TEST(std::abs(R.field_deviation - deviation) < 1., R.field_deviation << "° reported, " << deviation << "° measured");
-    BOOST_TEST(R.primal_complex == (degrees == 45.));
+    BOOST_TEST(R.stripe_orientation);
+    BOOST_TEST(R.direction_sizing);
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.closed);
@@ -1546,10 +1548,12 @@ BOOST_AUTO_TEST_CASE(the_complex_that_follows_the_field)
     BOOST_TEST(Qm.hausdorff_relative < 0.01);
     if(degrees == 45.)
     {
-      // the control: the quasi-dual complex, asked for, does not follow the field
       Mesh qd;
-      const SQ::Quadrangulation_report D = CGAL::spectral_quadrangulate(m, qd, SQP::direction_map(field).use_quasi_dual_complex(true));
+      const SQ::Quadrangulation_report D = CGAL::spectral_quadrangulate(
+        m, qd, SQP::direction_map(field).use_quasi_dual_complex(true).use_stripe_orientation(false).use_direction_sizing(false));
       BOOST_TEST(!D.primal_complex);
+      BOOST_TEST(!D.stripe_orientation);
+      BOOST_TEST(!D.direction_sizing);
       BOOST_TEST(deviation_from_turned_field(qd, 1., degrees) > 20.);
     }
   }
@@ -1864,24 +1868,32 @@ BOOST_AUTO_TEST_CASE(shared_data)
     BOOST_TEST(Qm.hausdorff_relative < 0.03, name);
     if(!CGAL::is_closed(m)) BOOST_TEST(atlas::border_gap(q, m) < 1e-9, name);
   }
-  // issue 6's rotated field on torus.off (paper Figure 5c: 45° from the parallels; its 20° is not
-  // met yet, 17° off): within 10° through the primal complex
+  // issue 6's rotated fields on torus.off (paper Figure 5b, c: 20° and 45° from the parallels):
+  // within 10°, through the stripe fields and the field's sizing (17° at 20° with the paper's
+  // Hessian term and one size); the quads are then larger on the outside, like ρ
   Mesh torus_off = read(std::string(dir) + "/torus.off");
   double rho = 0;
   for(auto v : torus_off.vertices()) rho += std::hypot(torus_off.point(v).x(), torus_off.point(v).y());
   rho /= double(torus_off.number_of_vertices());
-  const auto field = turned_field(torus_off, rho, 45., "v:field");
-  Mesh q;
-  const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(torus_off, q, SQP::direction_map(field));
-  const double deviation = deviation_from_turned_field(q, rho, 45.);
-  BOOST_TEST_MESSAGE("torus.off, field at 45°: " << deviation << "° mean deviation");
-  BOOST_TEST(deviation < 10.);
-  BOOST_TEST(R.primal_complex);
-  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, torus_off);
-  BOOST_TEST(Qm.faces == Qm.quads);
-  BOOST_TEST(Qm.closed);
-  BOOST_TEST(Qm.euler_characteristic == 0);
-  BOOST_TEST(Qm.inverted_quads == 0u);
+  for(double turn : {20., 45.})
+  {
+    const auto field = turned_field(torus_off, rho, turn, "v:field" + std::to_string(int(turn)));
+    Mesh q;
+    const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(torus_off, q, SQP::direction_map(field));
+    const double deviation = deviation_from_turned_field(q, rho, turn);
+    BOOST_TEST_MESSAGE("torus.off, field at " << turn << "°: " << deviation << "° mean deviation, primal " << R.primal_complex);
+    BOOST_TEST(deviation < 10., turn << "°: " << deviation);
+    BOOST_TEST(R.stripe_orientation);
+    BOOST_TEST(R.direction_sizing);
+    BOOST_TEST(R.direction_sizing_range > 1.5);   // (R + r)/(R − r) = 1.69
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, torus_off);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 0);
+    BOOST_TEST(Qm.inverted_quads == 0u);
+    BOOST_TEST(Qm.hausdorff_relative < 0.01, turn << "°: " << Qm.hausdorff_relative);
+    BOOST_TEST(std::abs(double(Qm.quads) - double(torus_off.number_of_vertices())) <= 0.15 * double(torus_off.number_of_vertices()));
+  }
 }
 
 // Records the stages a run visits; asks to stop once `stop_after` has finished.

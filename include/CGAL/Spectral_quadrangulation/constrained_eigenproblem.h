@@ -17,6 +17,16 @@
 // A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
 // drops dependent rows by its pseudo-inverse.
 //
+// Stripes (an extension, `Constrained_eigenproblem_options::stripes`): a field whose Hessian is
+// diagonal in the frames may also be a function of u alone, and the minimiser of fᵀ A f is such
+// a one-dimensional wave whenever the mesh's waves near λ do not come in perpendicular pairs of
+// equal energy (a plane wave cos(k·x) costs (|k|² − λ)² + w1 (k_u k_v)², so the best single k
+// wins; on torus.off with the field turned by 20° the quads then stay 15–22° off it, whatever w1).
+// The stripe form solves twice: f_u with the penalty λ c_v² (f varies along u only) and f_v with
+// λ c_u², and returns f_u + f_v, two perpendicular waves by construction, each near the eigenspace
+// (cos a + cos b: a quasi-dual quad's sides run along the frames' diagonals, hence the π/4
+// rotation for the quasi-dual complex, as for the Hessian term).
+//
 // Alignment (eq. 11) is weighted as a line integral over a strip one quasi-dual edge wide,
 // Σ ℓ_i L (c_ûv̂² + λ c_v̂²) with ℓ_i the line's length element and L = π√2/√λ, instead of the
 // paper's Σ D_i (c_ûv̂² + c_v̂²): the paper's form fades like the edge length under refinement
@@ -71,6 +81,9 @@ struct Constrained_eigenproblem_options
   Eigen::VectorXd orientation_weights;    ///< per vertex ω ≥ 0 (H08 §4: curvature anisotropy); empty: 1
   Feature_alignment alignment;
   std::vector<std::size_t> node_vertices; ///< vertices that must be critical (eq. 16)
+  /// the orientation as two perpendicular stripe fields instead of the paper's Hessian term
+  /// (see the header's comment); the alignment and node constraints hold for both
+  bool stripes = false;
   std::size_t max_iterations = 100;
   double tolerance = 1e-7;                ///< on ‖√D (f_{k+1} − f_k)‖
   /// Vectors iterated together, with a Rayleigh–Ritz step: 1 is the paper's iteration, whose
@@ -91,7 +104,9 @@ struct Constrained_eigenfunction
   double residual_energy = 0;              ///< ‖L̂ f‖² = fᵀ (K − λD) D⁻¹ (K − λD) f
   double orientation_energy = 0;           ///< Σ ω_i D_i c_uv,i² in the rotated frames
   double alignment_energy = 0;             ///< Σ_feature ℓ_i L (c_ûv̂,i² + λ c_v̂,i²), L = π√2/√λ
-  std::size_t iterations = 0;              ///< of the block iteration, plus the Lanczos restarts if it took over
+  /// with stripes: the two fields (D-normalised, f ∝ stripe_u + stripe_v); empty otherwise
+  Eigen::VectorXd stripe_u, stripe_v;
+  std::size_t iterations = 0;              ///< of the block iteration, plus the Lanczos restarts if it took over (both fields' for stripes)
   bool converged = false;
   bool lanczos = false;                    ///< the Lanczos variant gave the result
   std::size_t node_constraints = 0;        ///< rows c_u = c_v = 0 imposed
@@ -118,7 +133,11 @@ struct Penalty_rows
   Eigen::SparseMatrix<double, Eigen::RowMajor> orient, align;
 };
 
-inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, const Constrained_eigenproblem_options& o)
+// Which orientation rows: the paper's c_uv, or for a stripe field λ c_v² (along u) or λ c_u².
+enum class Orientation_rows { hessian, along_u, along_v };
+
+inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, const Constrained_eigenproblem_options& o,
+                                 Orientation_rows rows = Orientation_rows::hessian)
 {
   const Eigen::Index n = static_cast<Eigen::Index>(ops.number_of_vertices());
   Penalty_rows P;
@@ -126,7 +145,8 @@ inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, c
   Eigen::VectorXd s = ops.D.cwiseSqrt();
   if(o.orientation_weights.size() != 0) s = s.cwiseProduct(o.orientation_weights.cwiseMax(0.).cwiseSqrt());
   const Taylor_operators T_orient = rotate_frames(ops.taylor, o.frame_rotation);
-  P.orient = scale_rows(s, T_orient.Q_uv);
+  if(rows == Orientation_rows::hessian) P.orient = scale_rows(s, T_orient.Q_uv);
+  else P.orient = scale_rows(std::sqrt(lambda) * s, rows == Orientation_rows::along_u ? T_orient.Q_v : T_orient.Q_u);   // in Hessian units
   // alignment: c_ûv̂ and c_v̂ in the frame of the feature line at each feature vertex
   Eigen::VectorXd psi = Eigen::VectorXd::Zero(n), w = Eigen::VectorXd::Zero(n);
   for(std::size_t k = 0; k < o.alignment.size(); ++k)
@@ -231,29 +251,15 @@ inline double spectral_residual(const Discrete_operators& ops, double lambda, co
   return r.cwiseProduct(ops.D.cwiseInverse()).dot(r);
 }
 
-/// The field closest to the eigenspace of `lambda` whose Hessian follows the direction field of
-/// `ops` (its frames), symmetric about the feature lines and critical at the node vertices
-/// (Huang et al. 2008 eq. 13–16), from `start` (usually the selected eigenfunction).
-/// \param ops the operators, their frames along the direction field
-/// \param lambda the eigenvalue whose eigenspace the field stays close to
-/// \param start the first iterate
-/// \param o the weights, feature lines, node vertices and stopping rule
-/// \param np optional named parameters:
-/// \cgalNamedParamsBegin
-///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
-///     default `Default_sparse_linear_solver`.\cgalParamNEnd
-/// \cgalNamedParamsEnd
-/// \throws Invalid_input for a bad eigenvalue, start field, weight or vertex index;
-///   Quadrangulation_failure when the factorization fails or the start field lies in the
-///   span the node constraints remove.
-template <class NamedParameters = parameters::Default_named_parameters>
-Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operators& ops, double lambda,
-                                                         const Eigen::VectorXd& start,
-                                                         const Constrained_eigenproblem_options& o,
-                                                         const NamedParameters& np = parameters::default_values())
+namespace internal {
+
+// One solve with the given orientation rows (the public function's body).
+template <class NamedParameters>
+Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, double lambda, const Eigen::VectorXd& start,
+                                                 const Constrained_eigenproblem_options& o, Orientation_rows rows,
+                                                 const NamedParameters& np)
 {
   typedef std::chrono::steady_clock Clock;
-  internal::check_constrained_input(ops, lambda, start, o);
   const auto t0 = Clock::now();
   const Eigen::Index n = static_cast<Eigen::Index>(ops.number_of_vertices());
   const Eigen::VectorXd& D = ops.D;
@@ -267,7 +273,7 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   for(Eigen::Index k = 0; k < SD.outerSize(); ++k)
     for(Eigen::SparseMatrix<double>::InnerIterator it(SD, k); it; ++it) it.valueRef() /= D[k];
   Eigen::SparseMatrix<double> A = SD * S;
-  const internal::Penalty_rows P = internal::penalty_rows(ops, (std::max)(lambda, 1e-300), o);
+  const Penalty_rows P = internal::penalty_rows(ops, (std::max)(lambda, 1e-300), o, rows);
   const double w1 = 0.25 * o.orientation_weight, w2 = 0.25 * o.alignment_weight;
   auto gram = [](const Eigen::SparseMatrix<double, Eigen::RowMajor>& Q) {   // QᵀQ
     const Eigen::SparseMatrix<double> Qc = Q;
@@ -281,7 +287,7 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   A.makeCompressed();
   const double seconds_assembly = std::chrono::duration<double>(Clock::now() - t0).count();
 
-  auto solver = internal::make_spd_solver(np);
+  auto solver = make_spd_solver(np);
   solver.factor(A, "constrained eigenproblem matrix");
 
   Constrained_eigenfunction R;
@@ -365,12 +371,12 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   auto lanczos = [&]() {
     const Eigen::Index nev = (std::min)(b, n - 1), ncv = (std::min)(n, (std::max)(2 * nev + 1, nev + 20));
     if(nev < 1 || ncv <= nev) return false;
-    typedef internal::Constrained_inverse<decltype(solver), decltype(project)> Op;
+    typedef Constrained_inverse<decltype(solver), decltype(project)> Op;
     Op op(solver, project, n);
-    internal::Diagonal_product Bop(D);
+    Diagonal_product Bop(D);
     try
     {
-      Spectra::SymGEigsShiftSolver<Op, internal::Diagonal_product, Spectra::GEigsMode::ShiftInvert> geigs(op, Bop, nev, ncv, 0.);
+      Spectra::SymGEigsShiftSolver<Op, Diagonal_product, Spectra::GEigsMode::ShiftInvert> geigs(op, Bop, nev, ncv, 0.);
       geigs.init(f.data());
       geigs.compute(Spectra::SortRule::LargestMagn, static_cast<Eigen::Index>(o.max_iterations), 1e-10);
       if(geigs.info() != Spectra::CompInfo::Successful) return false;
@@ -444,6 +450,59 @@ Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operator
   R.alignment_energy = o.alignment.size() > 0 ? (P.align * f).squaredNorm() : 0.;
   R.mu = f.dot(A * f) - eps;
   R.f = std::move(f);
+  return R;
+}
+
+} // namespace internal
+
+/// The field closest to the eigenspace of `lambda` whose Hessian follows the direction field of
+/// `ops` (its frames), symmetric about the feature lines and critical at the node vertices
+/// (Huang et al. 2008 eq. 13–16), from `start` (usually the selected eigenfunction); with
+/// `o.stripes` the sum of two perpendicular stripe fields (see the header's comment).
+/// \param ops the operators, their frames along the direction field
+/// \param lambda the eigenvalue whose eigenspace the field stays close to
+/// \param start the first iterate
+/// \param o the weights, feature lines, node vertices and stopping rule
+/// \param np optional named parameters:
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`;
+///     default `Default_sparse_linear_solver`.\cgalParamNEnd
+/// \cgalNamedParamsEnd
+/// \throws Invalid_input for a bad eigenvalue, start field, weight or vertex index;
+///   Quadrangulation_failure when the factorization fails or the start field lies in the
+///   span the node constraints remove.
+template <class NamedParameters = parameters::Default_named_parameters>
+Constrained_eigenfunction solve_constrained_eigenproblem(const Discrete_operators& ops, double lambda,
+                                                         const Eigen::VectorXd& start,
+                                                         const Constrained_eigenproblem_options& o,
+                                                         const NamedParameters& np = parameters::default_values())
+{
+  internal::check_constrained_input(ops, lambda, start, o);
+  if(!o.stripes || !(o.orientation_weight > 0))
+    return internal::solve_constrained_once(ops, lambda, start, o, internal::Orientation_rows::hessian, np);
+  const Constrained_eigenfunction U = internal::solve_constrained_once(ops, lambda, start, o, internal::Orientation_rows::along_u, np);
+  const Constrained_eigenfunction V = internal::solve_constrained_once(ops, lambda, start, o, internal::Orientation_rows::along_v, np);
+  // both D-normalised: the waves of equal amplitude (the sign of each only shifts the pattern)
+  Constrained_eigenfunction R;
+  R.f = U.f + V.f;
+  const double norm = std::sqrt(R.f.cwiseProduct(ops.D).dot(R.f));
+  if(!(norm > 1e-8)) throw Quadrangulation_failure("solve_constrained_eigenproblem: the two stripe fields cancel");
+  R.f /= norm;
+  R.stripe_u = U.f;
+  R.stripe_v = V.f;
+  R.mu = 0.5 * (U.mu + V.mu);
+  R.residual_energy = spectral_residual(ops, lambda, R.f);
+  R.orientation_energy = U.orientation_energy + V.orientation_energy;   // each in its own rows
+  R.alignment_energy =
+    o.alignment.size() > 0 ? (internal::penalty_rows(ops, (std::max)(lambda, 1e-300), o).align * R.f).squaredNorm() : 0.;
+  R.iterations = U.iterations + V.iterations;
+  R.converged = U.converged && V.converged;
+  R.lanczos = U.lanczos || V.lanczos;
+  R.node_constraints = U.node_constraints;
+  R.dependent_node_constraints = U.dependent_node_constraints;
+  R.seconds_factorization = U.seconds_factorization + V.seconds_factorization;
+  R.seconds_assembly = U.seconds_assembly + V.seconds_assembly;
+  R.seconds_iteration = U.seconds_iteration + V.seconds_iteration;
   return R;
 }
 
