@@ -1,12 +1,12 @@
 // Orientation control (Huang et al. 2008 §3.3, Figure 5): a torus of revolution (radii 1 and 1/4,
 // as the data set's torus.off) with a direction field that makes an angle (default 45°) with its parallels.
 // The quads' edges follow the field; the program prints the mean angle between output edges and
-// the field, modulo 90°, with and without the field, and which complex gave the quads. At 45° the
-// quasi-dual complex cannot follow the field on a torus of revolution (its frame is then the
-// parallels', where ring functions have no mixed derivative) and the primal complex is taken.
-// Measured: 44° without, 9.7° with the field at 45° (primal complex); along the parallels (0°)
-// 1° with the quasi-dual complex; at 20° the field is not followed yet (20° both ways), a known
-// weakness of this implementation.
+// the field, modulo 90°, with and without the field, and which complex gave the quads. Along a
+// user field the package sums two perpendicular stripe fields and sizes the quads so that they
+// can follow it (larger outside, like the distance to the axis), see the manual's orientation section.
+// Measured: 44° without, 5.5° with the field at 45° (9.7° with the paper's Hessian term);
+// along the parallels (0°) 1.5°; at 20° 15.1° (the same torus read from a file gives 8.9°: at
+// 20° the result hinges on where the waves' defects fall).
 //
 // usage: direction_field_quadrangulation [ANGLE_DEGREES]
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>

@@ -461,6 +461,7 @@ struct Run_options
   bool per_chain = false;       // per-chain grid counts instead of d × d (chain_counts)
   bool stripes = false;         // the orientation as two stripe fields (Constrained_eigenproblem_options::stripes)
   bool direction_sizing = false; // the sizing of the direction field (compute_direction_sizing)
+  bool other_stripe_sum = false; // stripe_u − stripe_v first (see quadrangulate_along_field)
 };
 
 template <class NPin>
@@ -905,7 +906,8 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     constrained_layout_of = [&, C](int k) -> std::optional<Quasi_dual_atlas> {
       // k = 0: the field; k = 1 (stripes only): the other sum of the two stripe fields, the
       // same waves half a period apart, whose complex is another one
-      const Eigen::VectorXd f = k == 0 ? C.f : Eigen::VectorXd(C.stripe_u - C.stripe_v);
+      const bool swap = o.other_stripe_sum && C.stripe_u.size() > 0;
+      const Eigen::VectorXd f = (k == 0) != swap ? C.f : Eigen::VectorXd(C.stripe_u - C.stripe_v);
       const Eigen::VectorXd g = amplitude_normalized(ops, Eigen::MatrixXd(f), selection.eigenvalue, snp).col(0);
       const Morse_smale_complex<Canonical_mesh> msc = simplified_complex(tm, g, static_cast<std::size_t>(std::lround(patches)), snp);
       Quasi_dual_atlas candidate(msc, d);
@@ -1212,14 +1214,17 @@ inline double field_deviation(const Canonical_input& in, const Input_triangles& 
 // One component along the user's direction field. The quasi-dual complex's quads follow the
 // π/4-rotated field (Huang et al. 2008 §3.4), the primal complex's the field itself, and which one
 // a surface's eigenfunctions can bend to the field depends on both: on a torus of revolution with
-// the field at 45° to the parallels (torus.off, paper Figure 5c) the quasi-dual frame is the
-// parallels', where a function of the meridian angle alone has no mixed derivative, and the
-// constrained field degenerates into rings (22.8° mean deviation), while the primal complex of the
-// product eigenfunctions cos(mφ) g(θ) runs at 45° by itself (8.8°). So, on a closed component with
-// a user direction map and no use_quasi_dual_complex given, the quasi-dual result is kept when its
-// edges are within 10° of the field on average, and otherwise the primal one is computed too and
+// the field at 45° to the parallels (torus.off, paper Figure 5c) and the paper's Hessian term, the
+// quasi-dual frame is the parallels', where a function of the meridian angle alone has no mixed
+// derivative, and the constrained field degenerates into rings (22.8° mean deviation), while the
+// primal complex of the product eigenfunctions cos(mφ) g(θ) runs at 45° by itself (8.8°). With
+// stripe fields, the two sums f_u ± f_v give two complexes, and which one follows the field
+// better is a matter of where the waves' defects fall. So, with a user direction map, the
+// result is kept when its edges are within 10° of the field on average, and otherwise the
+// variants are computed in turn until one is: the primal complex (closed components, no
+// use_quasi_dual_complex given), then with stripes the other sum with each complex; a variant is
 // kept when nearer the field, with no more inverted quads and no more than twice as far from the
-// surface (or within 1 % of its diagonal); a failure of the second run keeps the first.
+// surface (or within 1 % of its diagonal); a variant that fails is passed over.
 template <class SolverParameters>
 Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, const Run_options& o, const SolverParameters& snp,
                                                  Visitor_hooks& visitor, double share, Quad_soup& out)
@@ -1228,28 +1233,48 @@ Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, cons
   if(!in.has_direction || !(o.orientation_weight > 0)) return R;
   const Input_triangles tree(input_triangles(in.mesh));
   R.field_deviation = field_deviation(in, tree, out);
-  if(o.complex_given || o.primal || R.field_deviation <= 10. || !CGAL::is_closed(in.mesh)) return R;
-  Run_options p = o;
-  p.primal = true;
-  Quad_soup other;
-  Quadrangulation_report P;
-  try
+  std::vector<Run_options> variants;
+  if(!o.complex_given && !o.primal && CGAL::is_closed(in.mesh))
   {
-    P = quadrangulate_component(in, p, snp, visitor, share, other);
+    variants.push_back(o);
+    variants.back().primal = true;
   }
-  catch(const Quadrangulation_failure&) { return R; }
-  catch(const Invalid_input&) { return R; }   // what the quasi-dual run accepted, the primal one may not
-  P.field_deviation = field_deviation(in, tree, other);
-  // nearer the field, without more inverted quads and not much farther from the surface
-  const bool primal_better = P.field_deviation < R.field_deviation && inverted_quads(other) <= inverted_quads(out) &&
-                             P.vertex_distance <= (std::max)(2. * R.vertex_distance, 0.01);
-  // the seconds are those of both runs
-  Quadrangulation_report& kept = primal_better ? P : R;
-  const Quadrangulation_report& dropped = &kept == &P ? R : P;
-  add_stage_seconds(kept, dropped);
-  kept.seconds_total += dropped.seconds_total;
-  if(&kept == &P) out = std::move(other);
-  return kept;
+  if(o.stripes)
+    for(std::size_t k = 0, n = variants.size() + 1; k < n; ++k)
+    {
+      variants.push_back(k == 0 ? o : variants[k - 1]);
+      variants.back().other_stripe_sum = true;
+    }
+  for(const Run_options& v : variants)
+  {
+    if(R.field_deviation <= 10.) break;
+    Quad_soup other;
+    Quadrangulation_report P;
+    try
+    {
+      P = quadrangulate_component(in, v, snp, visitor, share, other);
+    }
+    catch(const Quadrangulation_failure&) { continue; }
+    catch(const Invalid_input&) { continue; }   // what the first run accepted, the primal one may not
+    P.field_deviation = field_deviation(in, tree, other);
+    // nearer the field, without more inverted quads and not much farther from the surface
+    const bool better = P.field_deviation < R.field_deviation && inverted_quads(other) <= inverted_quads(out) &&
+                        P.vertex_distance <= (std::max)(2. * R.vertex_distance, 0.01);
+    // the seconds are those of all runs
+    if(better)
+    {
+      add_stage_seconds(P, R);
+      P.seconds_total += R.seconds_total;
+      R = P;
+      out = std::move(other);
+    }
+    else
+    {
+      add_stage_seconds(R, P);
+      R.seconds_total += P.seconds_total;
+    }
+  }
+  return R;
 }
 
 // Every component of `in`, one by one (the requested size shared by area), into one soup.
@@ -1354,6 +1379,15 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     the curvature anisotropy with the automatic field, 1 with a user field.\cgalParamNEnd
 ///   \cgalParamNBegin{orientation_weight} w1 ≥ 0 (Huang et al. 2008 eq. 13); default 0.5 with a
 ///     `direction_map`, else 0 (the automatic field is used only when w1 > 0 is asked).\cgalParamNEnd
+///   \cgalParamNBegin{use_stripe_orientation} true: the constrained field is the sum of two stripe
+///     fields, one varying along each of the frame's axes (`Constrained_eigenproblem_options::stripes`),
+///     instead of the paper's Hessian term, whose minimiser may be a single wave; default: true with
+///     a `direction_map`, false with the automatic field.\cgalParamNEnd
+///   \cgalParamNBegin{use_direction_sizing} true: the relative edge lengths are those with which square
+///     quads can follow the `direction_map` (`compute_direction_sizing()`: the conformal factor that
+///     flattens the surface away from the field's singularities; on a torus of revolution h ∝ the
+///     distance to the axis), times the `sizing_map` if one is given; default: true with a
+///     `direction_map` and no `sizing_map`; true without a `direction_map` is `Invalid_input`.\cgalParamNEnd
 ///   \cgalParamNBegin{alignment_weight} w2 ≥ 0; default 1.0.\cgalParamNEnd
 ///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges the layout is aligned
 ///     to; default: none, or the sharp edges when `feature_angle` is given.\cgalParamNEnd
@@ -1373,7 +1407,8 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     the primal Morse–Smale cells (corners min, saddle, max, saddle; closed surfaces only, else
 ///     `Invalid_input`). When not given and a `direction_map` is, a closed component whose
 ///     quasi-dual result is over 10° off the field on average is also quadrangulated with the
-///     primal complex, kept when it follows the field better (see `Quadrangulation_report::primal_complex`
+///     primal complex (and, with stripes, with the other sum of the stripe fields), the result kept
+///     when it follows the field better (see `Quadrangulation_report::primal_complex`
 ///     and `field_deviation`; the manual's orientation section).\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_point_map, vertex_index_map, face_index_map} as in CGAL; the points
 ///     are read as doubles.\cgalParamNEnd
