@@ -13,7 +13,8 @@
 // `l` elements when FILE ends in .obj, else CGAL's polylines text (one line "n x1 y1 z1 ... xn yn zn"
 // per polyline).
 // --per-chain gives each chain of layout sides its own grid count (per_chain_subdivision).
-// Along a --direction FILE the package uses two stripe fields and the field's own sizing;
+// Along a --direction FILE without singularities the package uses two stripe fields and the
+// field's own sizing;
 // --hessian-orientation asks for the paper's orientation term (use_stripe_orientation(false)),
 // --uniform-size for one size (use_direction_sizing(false)); a --sizing FILE also gives one.
 // --primal and --quasi-dual ask for that complex; without either the package chooses (the
@@ -77,7 +78,7 @@ int main(int argc, char** argv)
   int d = 0;   // automatic
   double edge_length = 0;
   int threads = 0;
-  bool per_chain = false, hessian_orientation = false, uniform_size = false;
+  bool per_chain = false, hessian_orientation = false, uniform_size = false, regular_field = false;
   int complex = -1;   // -1: the package's choice (quasi-dual, primal tried along a user field), 0 quasi-dual, 1 primal
   std::string sizing_file, direction_file, features_file, nodes_file;
   const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]\n"
@@ -189,6 +190,15 @@ int main(int argc, char** argv)
   {
     const std::vector<double> x = numbers(direction_file, 3, V, "one vector (x y z) per vertex");
     for(std::size_t i = 0; i < V; ++i) direction[Vertex(Mesh::size_type(i))] = K::Vector_3(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+    // the package's defaults (stripes and the field's sizing where the field has no
+    // singularity), decided here for the whole mesh since a sizing map is always passed
+    try
+    {
+      std::vector<double> unused(V, 1.);
+      const SQ::Direction_sizing_report S = SQ::compute_direction_sizing(mesh, direction, CGAL::make_property_map(unused));
+      regular_field = S.singular_faces == 0 && S.singular_vertices == 0;
+    }
+    catch(const std::exception&) { regular_field = false; }   // the call itself reports bad input
   }
   if(!features_file.empty())
   {
@@ -214,8 +224,8 @@ int main(int argc, char** argv)
     auto run = [&](const auto& np) {
       const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet})
                          .sizing_map(sizing).node_vertices(nodes).layout_polylines(std::back_inserter(lines))
-                         .per_chain_subdivision(per_chain).use_stripe_orientation(!direction_file.empty() && !hessian_orientation)
-                         .use_direction_sizing(!direction_file.empty() && sizing_file.empty() && !uniform_size);
+                         .per_chain_subdivision(per_chain).use_stripe_orientation(regular_field && !hessian_orientation)
+                         .use_direction_sizing(regular_field && sizing_file.empty() && !uniform_size);
       auto with_complex = [&](const auto& np4) {
         if(complex < 0) return CGAL::spectral_quadrangulate(mesh, quads, np4);
         return CGAL::spectral_quadrangulate(mesh, quads, np4.use_quasi_dual_complex(complex == 0));

@@ -459,8 +459,11 @@ struct Run_options
   bool primal = false;   // the primal complex's cells, from the quasi-dual grid of 2 × subdivision
   bool complex_given = false;   // use_quasi_dual_complex was given (else the primal one may be tried, see quadrangulate_along_field)
   bool per_chain = false;       // per-chain grid counts instead of d × d (chain_counts)
-  bool stripes = false;         // the orientation as two stripe fields (Constrained_eigenproblem_options::stripes)
-  bool direction_sizing = false; // the sizing of the direction field (compute_direction_sizing)
+  // the orientation as two stripe fields (Constrained_eigenproblem_options::stripes) and the
+  // sizing of the direction field (compute_direction_sizing): 1 on, 0 off, −1 when the user's
+  // field has no singularity on the component
+  int stripes = 0;
+  int direction_sizing = 0;
   bool other_stripe_sum = false; // stripe_u − stripe_v first (see quadrangulate_along_field)
 };
 
@@ -512,13 +515,22 @@ Run_options read_run_options(const NPin& np)
   o.primal = !choose_parameter(get_parameter(np, internal_np::use_quasi_dual_complex), true);
   o.complex_given = !is_default_parameter<NPin, internal_np::use_quasi_dual_complex_t>::value;
   o.per_chain = choose_parameter(get_parameter(np, internal_np::per_chain_subdivision), false);
-  // with a user direction map, its quads follow it through two stripe fields, sized by the
-  // field's own flattening (torus.off, field at 20° to the parallels, default size: 17.3° mean
-  // deviation with the paper's Hessian term and one size, 8.9° with both)
+  // with a user direction map without singularities, its quads follow it through two stripe
+  // fields, sized by the field's own flattening (torus.off, field at 20° to the parallels,
+  // default size: 17.3° mean deviation with the paper's Hessian term and one size, 8.9° with
+  // both). Not by default along a field with singularities: its cones make sizes 16 times apart
+  // and waves that must break (elephant with the tangential part of a fixed vector: Hausdorff
+  // 11 % → 21 %, bunny00 1.3 % → 22 %; stripes alone: fandisk 2.6 % → 3.1 %, 15.7° → 20.3°)
   constexpr bool user_sizing = !is_default_parameter<NPin, internal_np::sizing_map_t>::value;
-  o.stripes = choose_parameter(get_parameter(np, internal_np::use_stripe_orientation), user_direction);
-  o.direction_sizing = choose_parameter(get_parameter(np, internal_np::use_direction_sizing), user_direction && !user_sizing);
-  if(o.direction_sizing && !user_direction) throw_invalid_input("use_direction_sizing(true) needs a direction_map");
+  if constexpr(!is_default_parameter<NPin, internal_np::use_stripe_orientation_t>::value)
+    o.stripes = bool(get_parameter(np, internal_np::use_stripe_orientation)) ? 1 : 0;
+  else
+    o.stripes = user_direction ? -1 : 0;
+  if constexpr(!is_default_parameter<NPin, internal_np::use_direction_sizing_t>::value)
+    o.direction_sizing = bool(get_parameter(np, internal_np::use_direction_sizing)) ? 1 : 0;
+  else
+    o.direction_sizing = user_direction && !user_sizing ? -1 : 0;
+  if(o.direction_sizing > 0 && !user_direction) throw_invalid_input("use_direction_sizing(true) needs a direction_map");
   if constexpr(!is_default_parameter<NPin, internal_np::feature_angle_t>::value)
   {
     o.detect_features = true;
@@ -771,13 +783,19 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // relative edge lengths: the user's (1 by default), or those the direction field asks for
   std::vector<double> h(num_vertices(tm));
   for(auto v : vertices(tm)) h[std::size_t(v)] = in.sizing[v];
-  if(o.direction_sizing && in.has_direction)
+  bool stripes = o.stripes > 0;
+  if(in.has_direction && (o.direction_sizing != 0 || o.stripes < 0))
   {
     std::vector<double> field(h.size(), 1.);
     const Direction_sizing_report S = compute_direction_sizing(tm, in.direction, CGAL::make_property_map(field), snp);
-    for(std::size_t i = 0; i < h.size(); ++i) h[i] *= field[i];   // times a sizing_map given with it
-    R.direction_sizing = true;
-    R.direction_sizing_range = S.largest / S.smallest;
+    const bool regular = S.singular_faces == 0 && S.singular_vertices == 0;   // the field has no singularity here
+    if(o.stripes < 0) stripes = regular;
+    if(o.direction_sizing > 0 || (o.direction_sizing < 0 && regular))
+    {
+      for(std::size_t i = 0; i < h.size(); ++i) h[i] *= field[i];   // times a sizing_map given with it
+      R.direction_sizing = true;
+      R.direction_sizing_range = S.largest / S.smallest;
+    }
   }
   const auto sizing = parameters::combine(snp, parameters::sizing_map(CGAL::make_property_map(h)));
   Discrete_operators ops = in.has_direction
@@ -897,8 +915,8 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     co.orientation_weights = orientation_weights;
     if(align) co.alignment = feature_alignment(tm, lines, snp);
     co.node_vertices = in.nodes;
-    co.stripes = o.stripes;
-    R.stripe_orientation = o.stripes && w1 > 0;
+    co.stripes = stripes;
+    R.stripe_orientation = stripes && w1 > 0;
     const Constrained_eigenfunction C = solve_constrained_eigenproblem(ops, selection.eigenvalue, selection.f, co, snp);
     R.constrained = true;
     R.iterations = C.iterations;
@@ -1239,7 +1257,7 @@ Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, cons
     variants.push_back(o);
     variants.back().primal = true;
   }
-  if(o.stripes)
+  if(R.stripe_orientation)
     for(std::size_t k = 0, n = variants.size() + 1; k < n; ++k)
     {
       variants.push_back(k == 0 ? o : variants[k - 1]);
@@ -1381,13 +1399,15 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     `direction_map`, else 0 (the automatic field is used only when w1 > 0 is asked).\cgalParamNEnd
 ///   \cgalParamNBegin{use_stripe_orientation} true: the constrained field is the sum of two stripe
 ///     fields, one varying along each of the frame's axes (`Constrained_eigenproblem_options::stripes`),
-///     instead of the paper's Hessian term, whose minimiser may be a single wave; default: true with
-///     a `direction_map`, false with the automatic field.\cgalParamNEnd
+///     instead of the paper's Hessian term, whose minimiser may be a single wave; default: true on
+///     a component where the `direction_map` has no singularity, else false (and with the
+///     automatic field).\cgalParamNEnd
 ///   \cgalParamNBegin{use_direction_sizing} true: the relative edge lengths are those with which square
 ///     quads can follow the `direction_map` (`compute_direction_sizing()`: the conformal factor that
 ///     flattens the surface away from the field's singularities; on a torus of revolution h ∝ the
-///     distance to the axis), times the `sizing_map` if one is given; default: true with a
-///     `direction_map` and no `sizing_map`; true without a `direction_map` is `Invalid_input`.\cgalParamNEnd
+///     distance to the axis), times the `sizing_map` if one is given; default: true on a component
+///     where the `direction_map` has no singularity and no `sizing_map` is given (a field's cones
+///     make sizes up to 16 times apart); true without a `direction_map` is `Invalid_input`.\cgalParamNEnd
 ///   \cgalParamNBegin{alignment_weight} w2 ≥ 0; default 1.0.\cgalParamNEnd
 ///   \cgalParamNBegin{edge_is_constrained_map} edge → bool: feature edges the layout is aligned
 ///     to; default: none, or the sharp edges when `feature_angle` is given.\cgalParamNEnd

@@ -387,6 +387,11 @@ BOOST_AUTO_TEST_CASE(direction_sizing_flattens_a_torus_of_revolution)
   BOOST_TEST(B.singular_faces == std::size_t(F.number_of_singularities));
   BOOST_TEST(B.smallest >= 0.25);
   BOOST_TEST(B.largest <= 4.);
+  // a fixed vector's tangent part vanishes at the poles: two singular vertices, not faces
+  std::vector<Vector> ez(ball.number_of_vertices(), Vector(0, 0, 1));
+  const SQ::Direction_sizing_report Z = SQ::compute_direction_sizing(ball, CGAL::make_property_map(ez), CGAL::make_property_map(hs));
+  BOOST_TEST(Z.singular_vertices == 2u);
+  BOOST_TEST(Z.singular_faces == 0u);
 }
 
 BOOST_AUTO_TEST_CASE(orientation_angle_decreases_with_the_weight)

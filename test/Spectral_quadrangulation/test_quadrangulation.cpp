@@ -1487,6 +1487,17 @@ BOOST_AUTO_TEST_CASE(controls_in_the_pipeline)
   const SQ::Quadrangulation_report R = CGAL::spectral_quadrangulate(ball, q, SQP::direction_map(d).node_vertices(nodes).number_of_patches(24));
   BOOST_TEST(R.constrained);
   BOOST_TEST(SQ::compute_quad_mesh_quality(q).closed);
+  // e_z seen in the tangent planes has its singularities at the poles: the paper's Hessian term
+  // and one size by default, the stripes and the field's sizing when asked for
+  BOOST_TEST(!R.stripe_orientation);
+  BOOST_TEST(!R.direction_sizing);
+  Mesh forced;
+  const SQ::Quadrangulation_report F = CGAL::spectral_quadrangulate(
+    ball, forced, SQP::direction_map(d).number_of_patches(24).use_stripe_orientation(true).use_direction_sizing(true));
+  BOOST_TEST(F.stripe_orientation);
+  BOOST_TEST(F.direction_sizing);
+  BOOST_TEST(SQ::compute_quad_mesh_quality(forced).closed);
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::use_direction_sizing(true)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::orientation_weight(-1.)), SQ::Invalid_input);
   BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(ball, q, SQP::feature_angle(400.)), SQ::Invalid_input);
 }

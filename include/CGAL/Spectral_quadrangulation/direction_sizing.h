@@ -12,7 +12,10 @@
 //   L u = K̃ − K,   K_i the angle defect at vertex i (0 on the border: free, Neumann),
 //                  K̃_i = (π/2) Σ_{faces f ∋ i} q_f / 3,  q_f the field's index around f in quarters,
 //
-// L the cotan Laplacian (Σ_j w_ij (u_i − u_j)). Each component's right side is made to sum to
+// L the cotan Laplacian (Σ_j w_ij (u_i − u_j)). A vertex where the field has no tangent part is
+// a singularity whose index the field does not resolve (around a valence-5 vertex a cone of index
+// 1/4·4 turns by 72° an edge, past the 45° a cross field can tell): it is reported, the faces
+// around it are left out, and no cone is put there. Each component's right side is made to sum to
 // zero (Gauss–Bonnet holds for closed components up to the discrete index; a border takes the
 // rest), u is centred on its area-weighted mean and h is kept within [1/4, 4] (a cone of index
 // ±1/4 makes u logarithmic at its face).
@@ -44,6 +47,9 @@ namespace Spectral_quadrangulation {
 struct Direction_sizing_report
 {
   std::size_t singular_faces = 0;   ///< faces around which the field turns by a non-zero multiple of 90°
+  /// vertices where the field has no tangent part (within 3° of the normal, or zero): singular,
+  /// their index not resolved (the faces around them are left out, no cone is put there)
+  std::size_t singular_vertices = 0;
   int total_index_quarters = 0;     ///< 4 × the field's total index (4χ on a closed surface if consistent)
   double smallest = 1, largest = 1; ///< the range of h written
 };
@@ -84,6 +90,31 @@ Direction_sizing_report compute_direction_sizing(const TriangleMesh& tm, Directi
   std::vector<char> border(n, 0);
   for(auto h : halfedges(tm))
     if(is_border(h, tm)) border[get(vim, target(h, tm))] = border[get(vim, source(h, tm))] = 1;
+  // where the field has no tangent part (a pole of a fixed vector's projection), the vertex is
+  // the singularity (see the header's comment)
+  std::vector<Eigen::Vector3d> normal_at(n, Eigen::Vector3d::Zero()), direction_at(n);
+  for(Face f : faces(tm))
+  {
+    std::vector<Eigen::Vector3d> q;
+    std::vector<std::size_t> ids;
+    for(auto v : CGAL::vertices_around_face(halfedge(f, tm), tm)) { q.push_back(point(v)); ids.push_back(get(vim, v)); }
+    if(q.size() != 3) continue;   // reported below
+    const Eigen::Vector3d nf = (q[1] - q[0]).cross(q[2] - q[0]);
+    for(std::size_t i : ids) normal_at[i] += nf;
+  }
+  std::vector<char> undefined(n, 0);
+  for(auto v : vertices(tm))
+  {
+    const std::size_t i = get(vim, v);
+    const auto& g = get(direction_map, v);
+    direction_at[i] = Eigen::Vector3d(CGAL::to_double(g.x()), CGAL::to_double(g.y()), CGAL::to_double(g.z()));
+    if(!direction_at[i].allFinite()) throw Invalid_input("compute_direction_sizing: the direction at vertex " + std::to_string(i) + " is not finite");
+    const Eigen::Vector3d nv = normal_at[i].normalized();
+    const Eigen::Vector3d t = direction_at[i] - direction_at[i].dot(nv) * nv;
+    undefined[i] = !(t.norm() > 0.05 * direction_at[i].norm());   // within 3° of the normal
+  }
+  for(std::size_t i = 0; i < n; ++i) report.singular_vertices += undefined[i];
+
   std::vector<Eigen::Triplet<double>> entries;
   for(Face f : faces(tm))
   {
@@ -96,9 +127,7 @@ Direction_sizing_report compute_direction_sizing(const TriangleMesh& tm, Directi
       const auto v = target(h, tm);
       id[k] = get(vim, v);
       p[k] = point(v);
-      const auto& g = get(direction_map, v);
-      d[k] = Eigen::Vector3d(CGAL::to_double(g.x()), CGAL::to_double(g.y()), CGAL::to_double(g.z()));
-      if(!d[k].allFinite()) throw Invalid_input("compute_direction_sizing: the direction at vertex " + std::to_string(id[k]) + " is not finite");
+      d[k] = direction_at[id[k]];
       ++k;
     }
     if(k != 3) throw Invalid_input("compute_direction_sizing: face " + std::to_string(get(fim, f)) + " is not a triangle");
@@ -120,7 +149,7 @@ Direction_sizing_report compute_direction_sizing(const TriangleMesh& tm, Directi
     // the field's turning around f, all three directions seen in f's plane (mod 90°)
     const Eigen::Vector3d e1 = (p[1] - p[0]).normalized(), e2 = (normal / twice_area).cross(e1);
     std::array<double, 3> angle{};
-    bool defined = true;
+    bool defined = !undefined[id[0]] && !undefined[id[1]] && !undefined[id[2]];
     for(int c = 0; c < 3; ++c)
     {
       const double x = d[c].dot(e1), y = d[c].dot(e2);
