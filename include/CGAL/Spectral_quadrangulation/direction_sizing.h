@@ -13,9 +13,9 @@
 //                  K̃_i = (π/2) Σ_{faces f ∋ i} q_f / 3,  q_f the field's index around f in quarters,
 //
 // L the cotan Laplacian (Σ_j w_ij (u_i − u_j)). A vertex where the field has no tangent part is
-// a singularity whose index the field does not resolve (around a valence-5 vertex a cone of index
-// 1/4·4 turns by 72° an edge, past the 45° a cross field can tell): it is reported, the faces
-// around it are left out, and no cone is put there. Each component's right side is made to sum to
+// a singularity whose index the field does not resolve (a fixed vector's tangent part turns by
+// 360° around a pole, 72° an edge at valence 5, past the 45° up to which a cross field's turn
+// can be told): it is reported, the faces around it are left out, and no cone is put there. Each component's right side is made to sum to
 // zero (Gauss–Bonnet holds for closed components up to the discrete index; a border takes the
 // rest), u is centred on its area-weighted mean and h is kept within [1/4, 4] (a cone of index
 // ±1/4 makes u logarithmic at its face).
