@@ -1251,18 +1251,21 @@ Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, cons
   if(!in.has_direction || !(o.orientation_weight > 0)) return R;
   const Input_triangles tree(input_triangles(in.mesh));
   R.field_deviation = field_deviation(in, tree, out);
+  const bool primal_too = !o.complex_given && !o.primal && CGAL::is_closed(in.mesh);
+  Run_options primal = o, other_sum = o;
+  primal.primal = true;
+  other_sum.other_stripe_sum = true;
   std::vector<Run_options> variants;
-  if(!o.complex_given && !o.primal && CGAL::is_closed(in.mesh))
-  {
-    variants.push_back(o);
-    variants.back().primal = true;
-  }
+  if(primal_too) variants.push_back(primal);
   if(R.stripe_orientation)
-    for(std::size_t k = 0, n = variants.size() + 1; k < n; ++k)
+  {
+    variants.push_back(other_sum);
+    if(primal_too)
     {
-      variants.push_back(k == 0 ? o : variants[k - 1]);
-      variants.back().other_stripe_sum = true;
+      primal.other_stripe_sum = true;
+      variants.push_back(primal);
     }
+  }
   for(const Run_options& v : variants)
   {
     if(R.field_deviation <= 10.) break;
