@@ -81,6 +81,7 @@ struct Quadrangulation_report
   std::size_t irregular_nodes = 0;            ///< nodes not met by 4 quads (2 on the border)
   std::size_t parameterization_folds = 0;     ///< faces left folded after the untangling
   std::size_t unlocated_samples = 0;          ///< grid points no triangle covered
+  std::size_t collapsed_quads = 0;            ///< inverted quads removed by a diagonal collapse (collapse_inverted_quads)
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
   std::size_t feature_vertices_on_grid_lines = 0; ///< feature vertices the parameterization put on a grid line
   bool constrained = false;                   ///< the constrained eigenproblem was solved
@@ -1122,6 +1123,26 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     R.nodes += used->number_of_quads();   // the saddles are nodes too (of valence 4)
     out = primal_quad_soup(out);
   }
+  // inverted quads the relaxation left: collapsed, the rest relaxed again, kept if fewer are
+  // inverted and the quads stay about as near the input (a fifth farther at most); in rounds
+  // while that helps, since a collapse lets the next quad's corners move
+  std::size_t inverted_now = inverted_quads(out);
+  double distance_now = best.distance;
+  for(int round = 0; round < 4 && inverted_now > 0; ++round)
+  {
+    Quad_soup collapsed = out;
+    const std::size_t removed = collapse_inverted_quads(collapsed, used->complex(), G);
+    if(removed == 0) break;
+    relax_quad_soup(collapsed, used->complex(), G, 0, 17, grid_lines);
+    const std::size_t inverted = inverted_quads(collapsed);
+    const double distance = (std::max)(largest_vertex_distance(tm, collapsed), largest_quad_distance(input, collapsed));
+    if(!(inverted < inverted_now) || !(distance <= 1.2 * distance_now)) break;
+    out = std::move(collapsed);
+    inverted_now = inverted;
+    distance_now = distance;
+    R.collapsed_quads += removed;
+  }
+  R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();
   R.output_faces = out.quads.size();
@@ -1171,6 +1192,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.irregular_nodes += P.irregular_nodes;
   R.parameterization_folds += P.parameterization_folds;
   R.unlocated_samples += P.unlocated_samples;
+  R.collapsed_quads += P.collapsed_quads;
   R.feature_edges += P.feature_edges;
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;
   R.feature_corners += P.feature_corners;

@@ -42,6 +42,7 @@
 #include <map>
 #include <random>
 #include <set>
+#include <set>
 #include <vector>
 
 namespace SQ = CGAL::Spectral_quadrangulation;
@@ -1105,6 +1106,55 @@ BOOST_AUTO_TEST_CASE(relaxation_searches_where_smoothing_cannot)
   for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
 }
 
+BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
+{
+  // A 6 × 6 grid of quads on the square [0, π]² with the interior point i pushed 0.9 steps towards
+  // its diagonal neighbour: exactly one quad is inverted. The collapse merges the two and removes
+  // it: 35 quads, none inverted, a manifold disk (χ = 1) on the plane; the node points and the
+  // line of side points through i follow the merged point, each step of the line an output edge.
+  const Mesh m = planar_grid(40, 40, pi, pi);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  const int n = 6;
+  const double step = pi / n;
+  SQ::Quad_soup soup;
+  auto id = [&](int x, int y) { return std::size_t(y * (n + 1) + x); };
+  for(int y = 0; y <= n; ++y)
+    for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, y * step, 0.});
+  for(int y = 0; y < n; ++y)
+    for(int x = 0; x < n; ++x) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  const std::size_t i = id(2, 3);
+  soup.points[i][0] += 0.9 * step;
+  soup.points[i][1] += 0.9 * step;
+  soup.node_point = {id(0, 0), id(n, 0), id(n, n), id(0, n), i, id(3, 4)};
+  soup.side_points.push_back({});
+  for(int x = 0; x <= n; ++x) soup.side_points[0].push_back(id(x, 3));
+  BOOST_TEST_REQUIRE(SQ::internal::inverted_quads(soup) == 1u);
+  const std::size_t removed = SQ::collapse_inverted_quads(soup, A.complex(), G);
+  BOOST_TEST(removed == 1u);
+  BOOST_TEST(soup.quads.size() == std::size_t(n * n - 1));
+  BOOST_TEST(SQ::internal::inverted_quads(soup) == 0u);
+  const Mesh q = quads_of(soup);
+  const auto Qm = SQ::compute_quad_mesh_quality(q);
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.manifold);
+  BOOST_TEST(Qm.euler_characteristic == 1);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+  BOOST_TEST(soup.points.size() == std::size_t((n + 1) * (n + 1) - 1));
+  for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
+  BOOST_TEST(soup.node_point.size() == 6u);
+  for(std::size_t v : soup.node_point) BOOST_TEST(v < soup.points.size());
+  BOOST_TEST(soup.node_point[4] == soup.node_point[5]);   // i and its diagonal neighbour are one point
+  std::set<std::pair<std::size_t, std::size_t>> edges;
+  for(const auto& f : soup.quads)
+    for(int k = 0; k < 4; ++k) edges.insert(std::minmax(f[k], f[(k + 1) % 4]));
+  const auto& line = soup.side_points[0];
+  BOOST_TEST(line.size() == std::size_t(n + 1));
+  for(std::size_t k = 0; k + 1 < line.size(); ++k) BOOST_TEST(edges.count(std::minmax(line[k], line[k + 1])) == 1u);
+}
+
 BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
 {
   // On a square and a hemisphere: wherever the atlas is valid the output is its d × d
@@ -1623,6 +1673,7 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     if(std::string(name) == "cow")
     {
       BOOST_TEST(R.thin_part_extrema > 0u);
+      BOOST_TEST(Qm.inverted_quads <= 2u, Qm.inverted_quads);   // 6 before the collapses
       BOOST_TEST(R.vertex_distance < 0.04);
       BOOST_TEST(Qm.hausdorff_relative < 0.04);
     }
@@ -1637,10 +1688,12 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     // folds at a node of valence 7 on a hole's rim), 1.44 % off: the next candidates are tried for
     // that too, and one with fewer inverted quads and no farther is kept (the rest of them lie
     // between the teeth of the holes' sawtooth rims)
+    // (and then the collapses of inverted quads: one in 250 left, 41 of 5 247 before them)
     if(std::string(name) == "mech-holes-shark")
     {
       BOOST_TEST(R.alternatives_tried >= 1u);
-      BOOST_TEST(Qm.inverted_quads * 120 < Qm.quads);
+      BOOST_TEST(R.collapsed_quads > 0u);
+      BOOST_TEST(Qm.inverted_quads * 250 < Qm.quads, Qm.inverted_quads << " of " << Qm.quads);
       BOOST_TEST(Qm.hausdorff_relative < 0.013);
     }
     // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next

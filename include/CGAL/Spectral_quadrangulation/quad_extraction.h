@@ -1232,6 +1232,207 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   renew_moved_normals();
 }
 
+/// Removes quads that `relax_quad_soup()` left inverted, by diagonal collapses: quad (a, b, c, d)
+/// goes and its opposite corners a and c (or b and d) become one point, placed at either of them
+/// or at their midpoint on the input surface (`geometry.point` over `complex`), whichever leaves
+/// the best worst quad around it; a collapse is taken only when that worst quad is better than
+/// the worst one at the four corners before. Why: some inverted quads have no valid position
+/// whatever their corners' places (a quad squeezed into a fan at a node of high valence, a sliver
+/// along a border), while the mesh without them has one; the caller relaxes the soup again after
+/// (spectral_quadrangulate() keeps the result only when fewer quads are inverted). The soup stays
+/// pure-quad and manifold with the same Euler characteristic (V − 1, E − 2, F − 1): a collapse is
+/// refused when another quad holds both corners, when another point is joined by an edge to both,
+/// or when both are on the soup's border (a border point keeps its place). A point inside left
+/// with two quads (b or d of a collapse) is dissolved, its two quads becoming one (again χ is
+/// kept). `node_point` and `side_points` follow the merged points (a side loses the repeated
+/// point); `quad_side_lines` and `diagonal_points` are cleared when a quad went (they describe
+/// the grid before). Returns the number of quads removed.
+inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Triangle_complex& complex,
+                                           const Layout_geometry& geometry)
+{
+  if(geometry.point.empty() || soup.quads.empty()) return 0;
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  typedef K::Point_3 P;
+  const std::size_t Q = soup.quads.size(), N = soup.points.size();
+  auto quad_jacobian = [&](std::size_t k) { return internal::quad_scaled_jacobian(soup, k); };
+  std::vector<std::size_t> inverted;
+  for(std::size_t k = 0; k < Q; ++k)
+    if(!(quad_jacobian(k) > 0)) inverted.push_back(k);
+  if(inverted.empty()) return 0;
+
+  std::vector<K::Triangle_3> triangles;
+  triangles.reserve(complex.number_of_faces());
+  auto input_point = [&](std::size_t v) { const auto& x = geometry.point[v]; return P(x[0], x[1], x[2]); };
+  for(const auto& f : complex.face_vertices) triangles.emplace_back(input_point(f[0]), input_point(f[1]), input_point(f[2]));
+  typedef std::vector<K::Triangle_3>::const_iterator Iterator;
+  typedef CGAL::AABB_tree<CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, Iterator>>> Tree;
+  Tree tree(triangles.begin(), triangles.end());
+  tree.accelerate_distance_queries();
+
+  std::vector<std::vector<std::size_t>> quads_at(N);
+  for(std::size_t k = 0; k < Q; ++k)
+    for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
+  std::map<std::pair<std::size_t, std::size_t>, int> edge_uses;
+  for(const auto& q : soup.quads)
+    for(int j = 0; j < 4; ++j) ++edge_uses[std::minmax(q[j], q[(j + 1) % 4])];
+  std::vector<char> border(N, 0);
+  for(const auto& [edge, uses] : edge_uses)
+    if(uses == 1) border[edge.first] = border[edge.second] = 1;
+  auto edge_neighbours = [&](std::size_t v) {
+    std::vector<std::size_t> n;
+    for(std::size_t k : quads_at[v])
+    {
+      const auto& q = soup.quads[k];
+      const int j = int(std::find(q.begin(), q.end(), v) - q.begin());
+      n.push_back(q[(j + 1) % 4]);
+      n.push_back(q[(j + 3) % 4]);
+    }
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+    return n;
+  };
+
+  std::vector<char> removed(Q, 0);
+  std::vector<std::size_t> merged_into(N);
+  std::iota(merged_into.begin(), merged_into.end(), std::size_t(0));
+  std::size_t collapses = 0;
+  for(int pass = 0; pass < 3; ++pass)
+  {
+    bool progress = false;
+    for(std::size_t k : inverted)
+    {
+      if(removed[k] || quad_jacobian(k) > 0) continue;
+      const std::array<std::size_t, 4> q = soup.quads[k];
+      // the worst quad around the merged point must be better than the worst at the corners now
+      double best = quad_jacobian(k);
+      for(std::size_t v : q)
+        for(std::size_t l : quads_at[v]) best = (std::min)(best, quad_jacobian(l));
+      int best_diagonal = -1;
+      std::array<double, 3> best_point{};
+      for(int i = 0; i < 2; ++i)
+      {
+        const std::size_t a = q[i], b = q[i + 1], c = q[(i + 2) % 4], d = q[(i + 3) % 4];
+        if(border[a] && border[c]) continue;
+        // the link condition: k is the only quad at both, b and d their only common neighbours
+        bool valid = true;
+        for(std::size_t l : quads_at[a])
+          if(l != k && std::find(soup.quads[l].begin(), soup.quads[l].end(), c) != soup.quads[l].end()) valid = false;
+        const std::vector<std::size_t> na = edge_neighbours(a), nc = edge_neighbours(c);
+        std::vector<std::size_t> common;
+        std::set_intersection(na.begin(), na.end(), nc.begin(), nc.end(), std::back_inserter(common));
+        for(std::size_t x : common) valid = valid && (x == b || x == d);
+        // b and d lose an edge and a quad (left with two quads inside, one is dissolved below)
+        for(std::size_t x : {b, d}) valid = valid && (border[x] || quads_at[x].size() > 2);
+        if(!valid) continue;
+        std::vector<std::size_t> around;   // the quads at the merged point, k excepted
+        for(std::size_t v : {a, c})
+          for(std::size_t l : quads_at[v])
+            if(l != k) around.push_back(l);
+        // c written as a in the quads at c, then each position tried at a
+        for(std::size_t l : quads_at[c])
+          if(l != k)
+            for(std::size_t& v : soup.quads[l]) if(v == c) v = a;
+        const std::array<double, 3> pa = soup.points[a], pc = soup.points[c];
+        std::vector<std::array<double, 3>> tries;
+        if(border[a]) tries = {pa};
+        else if(border[c]) tries = {pc};
+        else
+        {
+          const P m = tree.closest_point(P(0.5 * (pa[0] + pc[0]), 0.5 * (pa[1] + pc[1]), 0.5 * (pa[2] + pc[2])));
+          tries = {{m.x(), m.y(), m.z()}, pa, pc};
+        }
+        for(const auto& x : tries)
+        {
+          soup.points[a] = x;
+          double worst = 1;
+          for(std::size_t l : around) worst = (std::min)(worst, quad_jacobian(l));
+          if(worst > best) { best = worst; best_diagonal = i; best_point = x; }
+        }
+        soup.points[a] = pa;
+        for(std::size_t l : quads_at[c])
+          if(l != k)
+            for(std::size_t& v : soup.quads[l]) if(v == a) v = c;   // (they never held a: the link condition)
+      }
+      if(best_diagonal < 0) continue;
+      const std::size_t a = q[best_diagonal], c = q[best_diagonal + 2];
+      removed[k] = 1;
+      for(std::size_t v : q) quads_at[v].erase(std::remove(quads_at[v].begin(), quads_at[v].end(), k), quads_at[v].end());
+      for(std::size_t l : quads_at[c])
+      {
+        for(std::size_t& v : soup.quads[l]) if(v == c) v = a;
+        quads_at[a].push_back(l);
+      }
+      quads_at[c].clear();
+      if(border[c]) border[a] = 1;
+      soup.points[a] = best_point;
+      merged_into[c] = a;
+      ++collapses;
+      progress = true;
+    }
+    if(!progress) break;
+    inverted.clear();
+    for(std::size_t k = 0; k < Q; ++k)
+      if(!removed[k] && !(quad_jacobian(k) > 0)) inverted.push_back(k);
+    if(inverted.empty()) break;
+  }
+  if(collapses == 0) return 0;
+  // a point inside left with two quads (a doublet: they share its two edges) is dissolved, the
+  // two quads becoming one: (v, n1, x, n3) and (v, n3, y, n1) → (n1, x, n3, y)
+  for(std::size_t v = 0; v < N; ++v)
+  {
+    if(border[v] || merged_into[v] != v || quads_at[v].size() != 2) continue;
+    const std::size_t k1 = quads_at[v][0], k2 = quads_at[v][1];
+    auto& q1 = soup.quads[k1];
+    const auto& q2 = soup.quads[k2];
+    const int j1 = int(std::find(q1.begin(), q1.end(), v) - q1.begin()), j2 = int(std::find(q2.begin(), q2.end(), v) - q2.begin());
+    const std::size_t n1 = q1[(j1 + 1) % 4], x = q1[(j1 + 2) % 4], n3 = q1[(j1 + 3) % 4], y = q2[(j2 + 2) % 4];
+    if(q2[(j2 + 1) % 4] != n3 || q2[(j2 + 3) % 4] != n1 || x == y) continue;
+    q1 = {n1, x, n3, y};
+    removed[k2] = 1;
+    for(std::size_t w : {n1, n3, y}) quads_at[w].erase(std::remove(quads_at[w].begin(), quads_at[w].end(), k2), quads_at[w].end());
+    quads_at[y].push_back(k1);
+    quads_at[v].clear();
+    merged_into[v] = n1;   // its place in side_points goes to a neighbour on the same line
+    ++collapses;
+  }
+
+  // the soup without the removed quads and merged points
+  auto survivor = [&](std::size_t v) {
+    while(merged_into[v] != v) v = merged_into[v];
+    return v;
+  };
+  std::vector<std::size_t> renumber(N, N);
+  std::vector<std::array<double, 3>> points;
+  for(std::size_t v = 0; v < N; ++v)
+    if(survivor(v) == v) { renumber[v] = points.size(); points.push_back(soup.points[v]); }
+  auto new_index = [&](std::size_t v) { return renumber[survivor(v)]; };
+  std::vector<std::array<std::size_t, 4>> quads;
+  std::vector<std::size_t> quad_patch;
+  std::vector<std::array<double, 3>> quad_normal;
+  for(std::size_t k = 0; k < Q; ++k)
+  {
+    if(removed[k]) continue;
+    std::array<std::size_t, 4> q = soup.quads[k];
+    for(std::size_t& v : q) v = new_index(v);
+    quads.push_back(q);
+    if(soup.quad_patch.size() == Q) quad_patch.push_back(soup.quad_patch[k]);
+    if(soup.quad_normal.size() == Q) quad_normal.push_back(soup.quad_normal[k]);
+  }
+  for(std::size_t& v : soup.node_point) v = new_index(v);
+  for(auto& line : soup.side_points)
+  {
+    for(std::size_t& v : line) v = new_index(v);
+    line.erase(std::unique(line.begin(), line.end()), line.end());
+  }
+  soup.points.swap(points);
+  soup.quads.swap(quads);
+  soup.quad_patch.swap(quad_patch);
+  soup.quad_normal.swap(quad_normal);
+  soup.quad_side_lines.clear();
+  soup.diagonal_points.clear();
+  return collapses;
+}
+
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{vertex_point_map} the output's points; default: its `vertex_point` map.\cgalParamNEnd
