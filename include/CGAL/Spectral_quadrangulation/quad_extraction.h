@@ -940,10 +940,13 @@ inline std::size_t inverted_quads(const Quad_soup& soup)
 /// triangles nearest its corners; `Quad_soup::quad_normal`): a quad turned over as a whole
 /// counts as inverted. Points lying on an
 /// interior edge of `feature_polylines` (vertex paths of `complex`: where the parameterization put
-/// a grid line on a feature) stay, unless a quad at them is inverted.
+/// a grid line on a feature) stay, unless a quad at them is inverted. With `movable` (a flag per
+/// point, empty: all) only the flagged points move, and the repair and search rounds look only
+/// at quads with a flagged corner (the repairs after collapse_inverted_quads()).
 inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                             int iterations = 3, int repair_rounds = 17,
-                            const std::vector<std::vector<std::size_t>>& feature_polylines = {})
+                            const std::vector<std::vector<std::size_t>>& feature_polylines = {},
+                            const std::vector<char>& movable = {})
 {
   if(geometry.point.empty() || soup.points.empty() || iterations + repair_rounds <= 0) return;
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
@@ -1097,7 +1100,9 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       std::fill(active.begin(), active.end(), 0);
       bool poor = false;
       for(std::size_t k = 0; k < soup.quads.size(); ++k)
-        if(late ? !(quad_jacobian(k) > 0) : (quad_jacobian(k) < 0.3 || stretched(k)))
+        if((movable.empty() || movable[soup.quads[k][0]] || movable[soup.quads[k][1]] || movable[soup.quads[k][2]] ||
+            movable[soup.quads[k][3]]) &&
+           (late ? !(quad_jacobian(k) > 0) : (quad_jacobian(k) < 0.3 || stretched(k))))
         {
           poor = true;
           for(std::size_t v : soup.quads[k]) active[v] = 1;
@@ -1111,7 +1116,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
     }
     for(std::size_t i : order)
     {
-      if(!active[i] || (on_feature[i] && worst_jacobian(i) > 0)) continue;
+      if(!active[i] || (!movable.empty() && !movable[i]) || (on_feature[i] && worst_jacobian(i) > 0)) continue;
       if(along[i].size() == 2 && !border.empty())
       {
         const P p = at(i), a = at(along[i][0]), b = at(along[i][1]);
