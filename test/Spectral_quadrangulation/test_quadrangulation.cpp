@@ -1208,6 +1208,58 @@ BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
   BOOST_TEST(2 * valid >= trials, valid << " valid atlases of " << trials);
 }
 
+BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
+{
+  // The stress set with a border at the pipeline's sizes (16 modes, a few hundred saddles, d = 3)
+  // on a square and a hemisphere: nearly every atlas valid, the output pure quads, a manifold disk
+  // (χ = 1) whose border lies on the input's, near the input; the quads the relaxation leaves
+  // inverted, then collapsed and relaxed again, are fewer by a quarter or more over the set
+  // (issue 5 asks for none; 1–3 % are left: on the squares, where the collapses change nothing,
+  // every one is at a border node met by one quad where the border is straight, a 180° corner
+  // whose neighbours along the border are flat too, so that no move or collapse opens it)
+  std::mt19937 rng(5);
+  std::size_t valid = 0, before = 0, after = 0;
+  std::vector<double> distances;
+  for(int trial = 0; trial < 10; ++trial)
+  {
+    const Mesh m = trial % 2 ? upper_hemisphere(6) : planar_grid(100, 100);
+    MSC msc(m, random_field(m, rng, 16, 30.));
+    msc.simplify(0.01);
+    msc.remove_low_valence_extrema(3);
+    msc.separate_border_saddles();
+    const SQ::Quasi_dual_atlas A(msc, 3);
+    if(!A.is_valid()) { BOOST_TEST_MESSAGE("trial " << trial << ": " << A.error()); continue; }
+    ++valid;
+    const auto G = SQ::make_layout_geometry(m);
+    SQ::Quad_soup soup = SQ::extract_quad_soup(A, SQ::compute_seamless_parameterization(A, G), G);
+    SQ::relax_quad_soup(soup, A.complex(), G, 3);
+    const std::size_t inverted = SQ::internal::inverted_quads(soup);
+    SQ::Quad_soup collapsed = soup;
+    if(SQ::collapse_inverted_quads(collapsed, A.complex(), G) > 0)
+    {
+      SQ::relax_quad_soup(collapsed, A.complex(), G, 0, 17);
+      if(SQ::internal::inverted_quads(collapsed) < inverted) soup = std::move(collapsed);
+    }
+    const Mesh q = quads_of(soup);
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.quads << " quads, inverted " << inverted << " → " << Qm.inverted_quads
+                                << ", Hausdorff " << Qm.hausdorff_relative);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.manifold);
+    BOOST_TEST(!Qm.closed);
+    BOOST_TEST(Qm.euler_characteristic == 1);
+    BOOST_TEST(border_gap(q, m) < 1e-9);
+    BOOST_TEST(30 * Qm.inverted_quads < Qm.quads, "trial " << trial << ": " << Qm.inverted_quads << " of " << Qm.quads);
+    before += inverted;
+    after += Qm.inverted_quads;
+    distances.push_back(Qm.hausdorff_relative);
+  }
+  BOOST_TEST(valid >= 8u);
+  BOOST_TEST(4 * after <= 3 * before, after << " inverted quads after the collapses, " << before << " before");
+  std::sort(distances.begin(), distances.end());
+  BOOST_TEST(distances[distances.size() / 2] < 0.01);
+}
+
 BOOST_AUTO_TEST_CASE(atlas_refusals_are_named)
 {
   // a field without saddles: an error, and the stages refuse it
