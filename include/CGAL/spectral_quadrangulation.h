@@ -1127,7 +1127,7 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // Jacobian up to 0.3) and their ring relaxed again; kept if fewer quads are inverted and they
   // stay about as near the input (a fifth farther at most); a second round when that helped, a
   // collapse letting the next quad's corners move (default call: mech-holes-shark 41 → 18
-  // inverted, beetle 83 → 45, bunny00 16 → 4, cow 6 → 1; relaxing the whole soup again instead
+  // inverted, beetle 83 → 49, bunny00 16 → 4, cow 6 → 1; relaxing the whole soup again instead
   // was no better and twice as slow)
   std::size_t inverted_now = inverted_quads(out);
   double distance_now = best.distance;
