@@ -1123,37 +1123,15 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     R.nodes += used->number_of_quads();   // the saddles are nodes too (of valence 4)
     out = primal_quad_soup(out);
   }
-  // inverted quads the relaxation left: collapsed, then the points of the poor quads (scaled
-  // Jacobian up to 0.3) and their ring relaxed again; kept if fewer quads are inverted and they
-  // stay about as near the input (a fifth farther at most); a second round when that helped, a
-  // collapse letting the next quad's corners move (default call: mech-holes-shark 41 → 18
+  // inverted quads the relaxation left: collapsed, then the points of the poor quads relaxed
+  // again, kept if fewer quads are inverted and about as near the input (collapse_and_relax; a
+  // second round when that helped, a collapse letting the next quad's corners move; default call: mech-holes-shark 41 → 18
   // inverted, beetle 83 → 49, bunny00 16 → 4, cow 6 → 1; relaxing the whole soup again instead
   // was no better and twice as slow)
-  std::size_t inverted_now = inverted_quads(out);
   double distance_now = best.distance;
-  for(int round = 0; round < 2 && inverted_now > 0; ++round)
-  {
-    Quad_soup collapsed = out;
-    const std::size_t removed = collapse_inverted_quads(collapsed, used->complex(), G);
-    if(removed == 0) break;
-    std::vector<char> near(collapsed.points.size(), 0);
-    for(std::size_t k = 0; k < collapsed.quads.size(); ++k)
-      if(!(internal::quad_scaled_jacobian(collapsed, k) > 0.3))
-        for(std::size_t v : collapsed.quads[k]) near[v] = 1;
-    std::vector<char> ring(near);
-    for(const auto& q : collapsed.quads)
-      if(near[q[0]] || near[q[1]] || near[q[2]] || near[q[3]])
-        for(std::size_t v : q) ring[v] = 1;
-    relax_quad_soup(collapsed, used->complex(), G, 0, 17, grid_lines, ring);
-    const std::size_t inverted = inverted_quads(collapsed);
-    if(!(inverted < inverted_now)) break;
-    const double distance = (std::max)(largest_vertex_distance(tm, collapsed), largest_quad_distance(input, collapsed));
-    if(!(distance <= 1.2 * distance_now)) break;
-    out = std::move(collapsed);
-    inverted_now = inverted;
-    distance_now = distance;
-    R.collapsed_quads += removed;
-  }
+  R.collapsed_quads = collapse_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
+    return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
+  });
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();

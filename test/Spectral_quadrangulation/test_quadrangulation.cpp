@@ -1213,7 +1213,8 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   // The stress set with a border at the pipeline's sizes (16 modes, a few hundred saddles, d = 3)
   // on a square and a hemisphere: nearly every atlas valid, the output pure quads, a manifold disk
   // (χ = 1) whose border lies on the input's, near the input; the quads the relaxation leaves
-  // inverted, then collapsed and relaxed again, are fewer by a quarter or more over the set
+  // inverted, then collapsed and relaxed again (collapse_and_relax), are fewer by a quarter or
+  // more over the set
   // (issue 5 asks for none; 1–3 % are left: on the squares, where the collapses change nothing,
   // every one is at a border node met by one quad where the border is straight, a 180° corner
   // whose neighbours along the border are flat too, so that no move or collapse opens it)
@@ -1234,12 +1235,9 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     SQ::Quad_soup soup = SQ::extract_quad_soup(A, SQ::compute_seamless_parameterization(A, G), G);
     SQ::relax_quad_soup(soup, A.complex(), G, 3);
     const std::size_t inverted = SQ::internal::inverted_quads(soup);
-    SQ::Quad_soup collapsed = soup;
-    if(SQ::collapse_inverted_quads(collapsed, A.complex(), G) > 0)
-    {
-      SQ::relax_quad_soup(collapsed, A.complex(), G, 0, 17);
-      if(SQ::internal::inverted_quads(collapsed) < inverted) soup = std::move(collapsed);
-    }
+    auto distance_of = [&](const SQ::Quad_soup& s) { return SQ::compute_quad_mesh_quality_with_reference(quads_of(s), m).hausdorff_relative; };
+    double distance = distance_of(soup);
+    SQ::collapse_and_relax(soup, A.complex(), G, {}, distance, distance_of);   // as the pipeline does
     const Mesh q = quads_of(soup);
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
     BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.quads << " quads, inverted " << inverted << " → " << Qm.inverted_quads

@@ -1438,6 +1438,43 @@ inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Tria
   return collapses;
 }
 
+/// Up to `rounds` rounds of collapse_inverted_quads() on `soup`, each followed by relax_quad_soup()
+/// over the points of the poor quads (scaled Jacobian up to 0.3) and their ring, kept when fewer
+/// quads are inverted and `distance_of(soup)` (the caller's distance between the quads and the
+/// input) grows by a fifth at most; stops at the first round that is not kept. `distance` is the
+/// soup's distance on entry and on return. Returns the number of quads removed.
+template <class Distance>
+std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                               const std::vector<std::vector<std::size_t>>& feature_polylines, double& distance,
+                               const Distance& distance_of, int rounds = 2)
+{
+  std::size_t inverted_now = internal::inverted_quads(soup), removed_total = 0;
+  for(int round = 0; round < rounds && inverted_now > 0; ++round)
+  {
+    Quad_soup collapsed = soup;
+    const std::size_t removed = collapse_inverted_quads(collapsed, complex, geometry);
+    if(removed == 0) break;
+    std::vector<char> poor(collapsed.points.size(), 0);
+    for(std::size_t k = 0; k < collapsed.quads.size(); ++k)
+      if(!(internal::quad_scaled_jacobian(collapsed, k) > 0.3))
+        for(std::size_t v : collapsed.quads[k]) poor[v] = 1;
+    std::vector<char> ring(poor);
+    for(const auto& q : collapsed.quads)
+      if(poor[q[0]] || poor[q[1]] || poor[q[2]] || poor[q[3]])
+        for(std::size_t v : q) ring[v] = 1;
+    relax_quad_soup(collapsed, complex, geometry, 0, 17, feature_polylines, ring);
+    const std::size_t inverted = internal::inverted_quads(collapsed);
+    if(!(inverted < inverted_now)) break;
+    const double d = distance_of(collapsed);
+    if(!(d <= 1.2 * distance)) break;
+    soup = std::move(collapsed);
+    inverted_now = inverted;
+    distance = d;
+    removed_total += removed;
+  }
+  return removed_total;
+}
+
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{vertex_point_map} the output's points; default: its `vertex_point` map.\cgalParamNEnd
