@@ -1208,18 +1208,45 @@ BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
   BOOST_TEST(2 * valid >= trials, valid << " valid atlases of " << trials);
 }
 
+BOOST_AUTO_TEST_CASE(border_corners_are_found_where_the_border_turns)
+{
+  // a square: its four corners and the vertices next to them along the border, nothing else;
+  // a hemisphere cut along its mesh edges (a jagged border, vertex turns of ±60°): none
+  const Mesh square = planar_grid(40, 40);
+  const std::vector<char> c = SQ::border_corners(square);
+  std::size_t flagged = 0;
+  for(auto v : square.vertices())
+  {
+    if(!c[std::size_t(v)]) continue;
+    ++flagged;
+    const Point& p = square.point(v);
+    const double to_corner = (std::min)(p.x(), 1. - p.x()) + (std::min)(p.y(), 1. - p.y());
+    BOOST_TEST(to_corner <= 2. / 40 + 1e-12, "flagged at " << p);
+  }
+  for(std::size_t v : {std::size_t(0), std::size_t(40), std::size_t(41 * 40), std::size_t(41 * 41 - 1)}) BOOST_TEST(c[v] == 1);
+  BOOST_TEST(flagged >= 4u);
+  BOOST_TEST(flagged <= 4u * 5u);
+  const Mesh dome = upper_hemisphere(4);
+  std::size_t jagged = 0;
+  for(auto v : dome.vertices()) jagged += dome.is_border(v) && dome.point(v).z() < 0.2;
+  BOOST_TEST(jagged > 50u);
+  const std::vector<char> d = SQ::border_corners(dome);
+  BOOST_TEST(std::count(d.begin(), d.end(), 1) == 0);
+}
+
 BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
 {
   // The stress set with a border at the pipeline's sizes (16 modes, a few hundred saddles, d = 3)
-  // on a square and a hemisphere: nearly every atlas valid, the output pure quads, a manifold disk
-  // (χ = 1) whose border lies on the input's, near the input; the quads the relaxation leaves
-  // inverted, then collapsed and relaxed again (collapse_and_relax), are fewer by a quarter or
-  // more over the set
-  // (issue 5 asks for none; 1–3 % are left: on the squares, where the collapses change nothing,
-  // every one is at a border node met by one quad where the border is straight, a 180° corner
-  // whose neighbours along the border are flat too, so that no move or collapse opens it)
+  // on a square and a hemisphere, through the pipeline's steps (the border nodes of one quad away
+  // from the corners removed; collapse_and_relax): nearly every atlas valid, no layout border
+  // node of one quad left but at a corner or a few where a side would bend, the output pure quads,
+  // a manifold disk (χ = 1) whose border lies on the input's and keeps the square's corners,
+  // near the input, its border edges evenly spread on the jagged hemisphere border, and under one
+  // quad in 300 inverted over the set
+  // (issue 5 asks for none; before the removal of those border nodes 1–3 % were left, every one
+  // on the squares at such a node, a 180° corner no move or collapse opens)
   std::mt19937 rng(5);
-  std::size_t valid = 0, before = 0, after = 0;
+  std::size_t valid = 0, before = 0, after = 0, quads = 0, flat_before = 0, flat_after = 0;
   std::vector<double> distances;
   for(int trial = 0; trial < 10; ++trial)
   {
@@ -1228,9 +1255,21 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     msc.simplify(0.01);
     msc.remove_low_valence_extrema(3);
     msc.separate_border_saddles();
+    const std::vector<char> corner = SQ::border_corners(m);
+    auto flat_nodes = [&]() {   // border nodes of one quad (valence 1) away from the corners
+      const auto N = SQ::Quasi_dual_atlas::place_nodes(msc);
+      std::size_t n = 0;
+      for(std::size_t i = 0; i < N.nodes.size(); ++i) n += N.nodes[i].on_border && N.valence[i] == 1 && !corner[N.nodes[i].vertex];
+      return n;
+    };
+    const std::size_t flat = flat_nodes();
+    SQ::internal::remove_flat_border_nodes(msc, m, CGAL::parameters::default_values());
+    BOOST_TEST(msc.check_invariants().empty(), msc.check_invariants());
     const SQ::Quasi_dual_atlas A(msc, 3);
     if(!A.is_valid()) { BOOST_TEST_MESSAGE("trial " << trial << ": " << A.error()); continue; }
     ++valid;
+    flat_before += flat;
+    flat_after += flat_nodes();
     const auto G = SQ::make_layout_geometry(m);
     SQ::Quad_soup soup = SQ::extract_quad_soup(A, SQ::compute_seamless_parameterization(A, G), G);
     SQ::relax_quad_soup(soup, A.complex(), G, 3);
@@ -1240,20 +1279,39 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     SQ::collapse_and_relax(soup, A.complex(), G, {}, distance, distance_of);   // as the pipeline does
     const Mesh q = quads_of(soup);
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
-    BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.quads << " quads, inverted " << inverted << " → " << Qm.inverted_quads
-                                << ", Hausdorff " << Qm.hausdorff_relative);
+    BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.quads << " quads, flat border nodes " << flat << " → " << flat_nodes()
+                                << ", inverted " << inverted << " → " << Qm.inverted_quads << ", Hausdorff " << Qm.hausdorff_relative);
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.manifold);
     BOOST_TEST(!Qm.closed);
     BOOST_TEST(Qm.euler_characteristic == 1);
     BOOST_TEST(border_gap(q, m) < 1e-9);
-    BOOST_TEST(30 * Qm.inverted_quads < Qm.quads, "trial " << trial << ": " << Qm.inverted_quads << " of " << Qm.quads);
+    BOOST_TEST(100 * Qm.inverted_quads < Qm.quads, "trial " << trial << ": " << Qm.inverted_quads << " of " << Qm.quads);
+    // the border's edges: none over ten times the median (on the hemisphere the teeth of its
+    // jagged border once took all the points next to a node: 24 times)
+    std::vector<double> border_edges;
+    for(auto h : q.halfedges())
+      if(q.is_border(h)) border_edges.push_back(std::sqrt(CGAL::squared_distance(q.point(q.source(h)), q.point(q.target(h)))));
+    std::sort(border_edges.begin(), border_edges.end());
+    BOOST_TEST(border_edges.back() < 10 * border_edges[border_edges.size() / 2],
+               "trial " << trial << ": " << border_edges.back() / border_edges[border_edges.size() / 2] << " times the median");
+    if(trial % 2 == 0)   // every corner of the square is an output point
+      for(const Point c : {Point(0, 0, 0), Point(1, 0, 0), Point(1, 1, 0), Point(0, 1, 0)})
+      {
+        double nearest = 1;
+        for(auto v : q.vertices()) nearest = (std::min)(nearest, std::sqrt(CGAL::squared_distance(q.point(v), c)));
+        BOOST_TEST(nearest < 1e-9, "trial " << trial << ": corner " << c << " at " << nearest);
+      }
     before += inverted;
     after += Qm.inverted_quads;
+    quads += Qm.quads;
     distances.push_back(Qm.hausdorff_relative);
   }
-  BOOST_TEST(valid >= 8u);
-  BOOST_TEST(4 * after <= 3 * before, after << " inverted quads after the collapses, " << before << " before");
+  BOOST_TEST(valid >= 9u);
+  BOOST_TEST(flat_before > 100u);
+  BOOST_TEST(10 * flat_after <= flat_before, flat_after << " flat border nodes left of " << flat_before);
+  BOOST_TEST(after <= before);
+  BOOST_TEST(300 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
   std::sort(distances.begin(), distances.end());
   BOOST_TEST(distances[distances.size() / 2] < 0.01);
 }
@@ -1980,6 +2038,9 @@ BOOST_AUTO_TEST_CASE(shared_data)
     BOOST_TEST(Qm.euler_characteristic == chi, name);
     BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
     BOOST_TEST(Qm.hausdorff_relative < 0.03, name);
+    // under one inverted quad in 1000 (issue 6 asks for none; flatmesh had 5 of 1931 and dome
+    // 9 of 5052 before the border nodes of one quad were removed)
+    BOOST_TEST(1000 * Qm.inverted_quads < Qm.quads, name << ": " << Qm.inverted_quads << " inverted");
     if(!CGAL::is_closed(m)) BOOST_TEST(atlas::border_gap(q, m) < 1e-9, name);
   }
   // issue 6's rotated fields on torus.off (paper Figure 5b, c: 20° and 45° from the parallels):

@@ -635,6 +635,143 @@ public:
     return removed;
   }
 
+  /// On a mesh with border: removes the border nodes of the quasi-dual layout that one quad meets
+  /// (a border minimum reached by one interior saddle, the maximum of a border saddle reached by
+  /// one interior saddle) where the border makes no corner (`corner`, indexed by vertex, unset at
+  /// the minimum's vertex and at both ends of the border saddle): such a node is a quad corner of
+  /// 180° or more, a quad that no relaxation opens. The border minimum is cancelled with one of
+  /// its border saddles, the border saddle with one of its minima (each the legal cancellation of
+  /// least persistence, never a minimum on a corner), which leaves the maximum inside, to be
+  /// removed with remove_low_valence_extrema if it has fewer than three arcs. Repeated until none
+  /// is left that can be cancelled; returns the number of cancellations.
+  ///
+  /// With `points` (indexed by vertex), a cancellation is also refused when the border side it
+  /// makes of three (the border saddle's two paths and the minimum's other border path) strays
+  /// from its chord by more than `max_bend` times the chord's length (0.1: an arc of about 45°):
+  /// a hole's border left with a few nodes is cut across by the quads.
+  std::size_t remove_flat_border_nodes(const std::vector<char>& corner,
+                                       const std::vector<std::array<double, 3>>& points = {}, double max_bend = 0.1)
+  {
+    auto is_corner = [&](std::size_t v) { return v < corner.size() && corner[v] != 0; };
+    internal::Stopwatch clock;
+    std::size_t removed = 0;
+    for(std::size_t round = 0; round < saddles_.size() + 1; ++round)
+    {
+      std::map<std::size_t, std::size_t> interior_arcs_min, interior_arcs_max;
+      std::map<std::size_t, std::vector<std::size_t>> border_saddles_of_min;
+      std::vector<std::pair<std::size_t, std::size_t>> border_saddle_max;   // (border saddle, its maximum)
+      for(const Separatrix& sp : separatrices_)
+      {
+        if(sp.extremum == internal::no_cell) continue;
+        const bool border = complex_.edge_faces[sp.saddle][1] == internal::no_cell;
+        if(!sp.ascending && border) border_saddles_of_min[sp.extremum].push_back(sp.saddle);
+        else if(!sp.ascending) ++interior_arcs_min[sp.extremum];
+        else if(border) border_saddle_max.push_back({sp.saddle, sp.extremum});
+        else ++interior_arcs_max[sp.extremum];
+      }
+      std::set<std::size_t> touched_saddles, touched_minima;
+      // the cancellation of border saddle e with minimum x, if legal: its persistence
+      auto persistence_with = [&](std::size_t e, std::size_t x, double& p, Separatrix& path) {
+        if(!gradient_.is_critical_edge(e) || touched_saddles.count(e)) return false;
+        for(std::size_t v : complex_.edge_vertices[e])
+          if(is_corner(v)) return false;   // its maximum may be the corner's node
+        std::vector<Separatrix> paths;
+        for(std::size_t v : complex_.edge_vertices[e]) paths.push_back(descending_path(e, v));
+        std::size_t joining = 0;
+        for(const Separatrix& sp : paths) joining += sp.extremum == x;
+        if(joining != 1) return false;
+        for(const Separatrix& sp : paths)
+          if(sp.extremum == x) path = sp;
+        p = saddle_value(e) - vertex_value(x);
+        if(points.empty()) return true;
+        // the side made of three: e's two paths and x's other border path, from the other end of
+        // e to the other saddle of x
+        std::vector<std::size_t> side;
+        std::size_t from = internal::no_cell, to = internal::no_cell;
+        for(const Separatrix& sp : paths)
+        {
+          side.insert(side.end(), sp.cells.begin(), sp.cells.end());
+          if(sp.extremum != x) from = sp.extremum;
+        }
+        for(std::size_t other : border_saddles_of_min[x])
+          if(other != e)
+            for(std::size_t v : complex_.edge_vertices[other])
+            {
+              const Separatrix sp = descending_path(other, v);
+              if(sp.extremum != x || sp.cells.empty()) continue;
+              side.insert(side.end(), sp.cells.begin(), sp.cells.end());
+              to = sp.cells.front();
+            }
+        if(from == internal::no_cell || to == internal::no_cell) return true;
+        const auto& A = points[from];
+        const auto& B = points[to];
+        const std::array<double, 3> AB{B[0] - A[0], B[1] - A[1], B[2] - A[2]};
+        const double ab2 = AB[0] * AB[0] + AB[1] * AB[1] + AB[2] * AB[2];
+        double far2 = 0;
+        for(std::size_t v : side)
+        {
+          const auto& X = points[v];
+          const std::array<double, 3> AX{X[0] - A[0], X[1] - A[1], X[2] - A[2]};
+          const double t = ab2 > 0 ? (std::min)(1., (std::max)(0., (AX[0] * AB[0] + AX[1] * AB[1] + AX[2] * AB[2]) / ab2)) : 0.;
+          double d2 = 0;
+          for(int k = 0; k < 3; ++k) d2 += (AX[k] - t * AB[k]) * (AX[k] - t * AB[k]);
+          far2 = (std::max)(far2, d2);
+        }
+        return far2 <= max_bend * max_bend * ab2;
+      };
+      auto cancel = [&](const Separatrix& path) {
+        touched_saddles.insert(path.saddle);
+        for(std::size_t v : complex_.edge_vertices[path.saddle])
+        {
+          const Separatrix sp = descending_path(path.saddle, v);
+          if(sp.extremum != internal::no_cell) touched_minima.insert(sp.extremum);
+        }
+        reverse_path(path);
+      };
+      std::size_t round_removed = 0;
+      for(const auto& [x, border_saddles] : border_saddles_of_min)
+      {
+        if(interior_arcs_min[x] != 1 || is_corner(x) || touched_minima.count(x)) continue;
+        bool found = false;
+        double best = 0;
+        Separatrix best_path;
+        for(std::size_t e : border_saddles)
+        {
+          double p;
+          Separatrix path;
+          if(persistence_with(e, x, p, path) && (!found || p < best)) { found = true; best = p; best_path = path; }
+        }
+        if(!found) continue;
+        cancel(best_path);
+        ++round_removed;
+      }
+      for(const auto& [e, x] : border_saddle_max)
+      {
+        if(interior_arcs_max[x] != 1 || touched_saddles.count(e)) continue;
+        bool found = false;
+        double best = 0;
+        Separatrix best_path;
+        for(std::size_t v : complex_.edge_vertices[e])
+        {
+          const std::size_t m = descending_path(e, v).extremum;
+          double p;
+          Separatrix path;
+          if(m == internal::no_cell || is_corner(m) || touched_minima.count(m)) continue;
+          if(persistence_with(e, m, p, path) && (!found || p < best)) { found = true; best = p; best_path = path; }
+        }
+        if(!found) continue;
+        cancel(best_path);
+        ++round_removed;
+      }
+      if(round_removed == 0) break;
+      removed += round_removed;
+      timings_.cancellation += clock.lap();
+      rebuild(clock);
+    }
+    check_in_debug("removal of flat border nodes");
+    return removed;
+  }
+
   /// On a mesh with border: leaves every maximum reached by one border saddle at most, as the
   /// quasi-dual atlas needs (it moves that maximum onto the border, onto the saddle). A maximum
   /// reached by several keeps the one of shortest ascending separatrix; the others are cancelled

@@ -18,6 +18,7 @@
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 #include <CGAL/Spectral_quadrangulation/eigen_band.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
+#include <CGAL/Spectral_quadrangulation/feature_lines.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
 #include <CGAL/number_type_config.h>
@@ -154,8 +155,45 @@ std::size_t layout_patches(const Morse_smale_complex<TriangleMesh>& msc)
   return n;
 }
 
-// The complex of f cancelled down to about `target` patches, without extrema of valence < 3 nor
-// maxima reached by two border saddles; as the removal takes saddles too (and border saddles
+// On a mesh with border, the border nodes of one quad away from the border's corners removed
+// (Morse_smale_complex::remove_flat_border_nodes; corners: border_corners at 45°; no border side
+// left bent by more than a tenth of its chord), then the
+// extrema this leaves with fewer than three arcs, and the maxima of two border saddles (three
+// passes at most). Such a node is a 180° quad corner no relaxation opens: on the ten random fields
+// of atlas/fine_random_fields_with_border (800–2000 quads each) 188 inverted quads were left
+// after the collapses, 17 with this.
+template <class TriangleMesh, class NamedParameters>
+std::size_t remove_flat_border_nodes(Morse_smale_complex<TriangleMesh>& msc, const TriangleMesh& tm,
+                                     const NamedParameters& np, const std::vector<char>& keep = {})
+{
+  bool border_saddle = false;
+  for(std::size_t e : msc.saddles()) border_saddle = border_saddle || msc.triangle_complex().edge_faces[e][1] == no_cell;
+  if(!border_saddle) return 0;   // no border, or no node on it
+  const std::vector<char> corner = border_corners(tm, 45., 2, np);
+  const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
+                                                CGAL::get_const_property_map(CGAL::vertex_point, tm));
+  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+  std::vector<std::array<double, 3>> points(num_vertices(tm));
+  for(auto v : vertices(tm))
+  {
+    const auto& p = get(vpm, v);
+    points[get(vim, v)] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+  }
+  std::size_t removed = 0;
+  for(int pass = 0; pass < 3; ++pass)
+  {
+    const std::size_t r = msc.remove_flat_border_nodes(corner, points);
+    if(r == 0) break;
+    removed += r;
+    msc.remove_low_valence_extrema(3, keep);
+    msc.separate_border_saddles();
+  }
+  return removed;
+}
+
+// The complex of f cancelled down to about `target` patches, without extrema of valence < 3, nor
+// maxima reached by two border saddles, nor border nodes of one quad away from the border's
+// corners (Morse_smale_complex::remove_flat_border_nodes); as the removal takes saddles too (and border saddles
 // make no patch), a complex left more than 10 % short is built again with the shortfall added
 // to the target (twice at most). Extrema of valence two on vertices marked in `keep` stay (see
 // Morse_smale_complex::remove_low_valence_extrema), and with `keep_pairs` the persistence order
@@ -172,6 +210,7 @@ Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, con
     msc.simplify(1.0, aim, keep_pairs ? keep : std::vector<char>());
     msc.remove_low_valence_extrema(3, keep);
     msc.separate_border_saddles();
+    remove_flat_border_nodes(msc, tm, np, keep);
     const std::size_t patches = layout_patches(msc);
     if(10 * patches >= 9 * target || round == 2) return msc;
     aim += target - patches;

@@ -128,6 +128,79 @@ Feature_lines detect_feature_lines(const TriangleMesh& tm, double angle_in_degre
   return chain_feature_lines(tm, ecm, np);
 }
 
+/// The border vertices at a convex corner, where the quad layout wants a node of one quad: the
+/// border turns towards the surface by more than `angle_in_degrees` between the chords to the
+/// vertices `window` steps before and after it along the border, and also between those
+/// `window` + 1 steps away (both projected on the tangent plane, the normal of the faces round
+/// the vertex). Chords rather than the vertices' own turning (π minus their angle sum): on a
+/// jagged border, or a hole's border of alternate fans and single triangles, that turning
+/// swings by ±100° from one vertex to the next. Indexed by vertex (the vertex index map's);
+/// 0 inside and along straight, gently curved or concave parts of the border.
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map} the points; default: the mesh's `vertex_point` map.\cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
+/// \cgalNamedParamsEnd
+template <class TriangleMesh, class NamedParameters = parameters::Default_named_parameters>
+std::vector<char> border_corners(const TriangleMesh& tm, double angle_in_degrees = 45., std::size_t window = 2,
+                                 const NamedParameters& np = parameters::default_values())
+{
+  using parameters::choose_parameter;
+  using parameters::get_parameter;
+  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point),
+                                    CGAL::get_const_property_map(CGAL::vertex_point, tm));
+  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+  const std::size_t n = num_vertices(tm), none = std::size_t(-1);
+  typedef std::array<double, 3> V3;
+  std::vector<V3> P(n);
+  for(auto v : vertices(tm))
+  {
+    const auto& p = get(vpm, v);
+    P[get(vim, v)] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+  }
+  auto minus = [](const V3& a, const V3& b) { return V3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
+  auto dot = [](const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
+  auto cross = [](const V3& a, const V3& b) {
+    return V3{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+  };
+  // along the border with the surface on the left: a border half-edge runs against that way
+  std::vector<std::size_t> succ(n, none), pred(n, none);
+  std::vector<V3> normal(n, V3{0., 0., 0.});
+  for(auto h : halfedges(tm))
+  {
+    const std::size_t s = get(vim, source(h, tm)), t = get(vim, target(h, tm));
+    if(is_border(h, tm)) { succ[t] = s; pred[s] = t; continue; }
+    const std::size_t u = get(vim, target(next(h, tm), tm));
+    const V3 c = cross(minus(P[t], P[s]), minus(P[u], P[s]));   // each face once per corner: the sum is 3×
+    for(int k = 0; k < 3; ++k) normal[s][k] += c[k];
+  }
+  std::vector<char> corner(n, 0);
+  const double limit = angle_in_degrees * CGAL_PI / 180.;
+  for(std::size_t i = 0; i < n; ++i)
+  {
+    if(succ[i] == none || pred[i] == none) continue;
+    const double nn = std::sqrt(dot(normal[i], normal[i]));
+    if(!(nn > 0)) continue;
+    const V3 N{normal[i][0] / nn, normal[i][1] / nn, normal[i][2] / nn};
+    auto tangent = [&](V3 a) {
+      const double h = dot(a, N);
+      for(int k = 0; k < 3; ++k) a[k] -= h * N[k];
+      return a;
+    };
+    bool at_corner = true;
+    std::size_t before = i, after = i;
+    for(std::size_t k = 1; k <= window + 1 && at_corner; ++k)
+    {
+      before = pred[before];
+      after = succ[after];
+      if(k < window) continue;
+      const V3 a = tangent(minus(P[i], P[before])), b = tangent(minus(P[after], P[i]));
+      at_corner = std::atan2(dot(cross(a, b), N), dot(a, b)) > limit;
+    }
+    corner[i] = at_corner;
+  }
+  return corner;
+}
+
 /// The alignment rows' input: every feature vertex of degree 2 with the tangent of its line (the
 /// mean of its two feature edges' directions, as lines) in its scaled polar map. Corners get no
 /// row (their tangent is not defined; node constraints are the tool for them).

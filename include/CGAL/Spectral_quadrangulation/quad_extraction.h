@@ -286,11 +286,11 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       if(next_vertex[w] != none) L.length += distance(geometry.point[w], geometry.point[next_vertex[w]]);
     }
     const std::size_t m = L.vertex.size();
-    for(std::size_t i = 0; i < m && m > 2; ++i)
-    {
-      const auto& p = geometry.point[L.vertex[(i + m - 1) % m]];
+    // the turn at vertex i between the chords from k steps before and to k steps after it
+    auto turns_over = [&](std::size_t i, std::size_t k, double angle) {
+      const auto& p = geometry.point[L.vertex[(i + m - k % m) % m]];
       const auto& x = geometry.point[L.vertex[i]];
-      const auto& q = geometry.point[L.vertex[(i + 1) % m]];
+      const auto& q = geometry.point[L.vertex[(i + k) % m]];
       double dot = 0, a2 = 0, b2 = 0;
       for(int c = 0; c < 3; ++c)
       {
@@ -298,8 +298,14 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
         a2 += (x[c] - p[c]) * (x[c] - p[c]);
         b2 += (q[c] - x[c]) * (q[c] - x[c]);
       }
-      if(a2 > 0 && b2 > 0 && dot < std::cos(CGAL_PI / 4) * std::sqrt(a2 * b2)) L.corner.push_back(L.arc[i]);
-    }
+      return a2 > 0 && b2 > 0 && dot < std::cos(angle) * std::sqrt(a2 * b2);
+    };
+    // a sharp turn that the chords two and three steps away see too: not a tooth of a jagged
+    // border (a hemisphere cut along its mesh edges has hundreds, which took all the points
+    // next to a node, leaving one edge for the rest of the side)
+    for(std::size_t i = 0; i < m && m > 2; ++i)
+      if(turns_over(i, 1, CGAL_PI / 4) && (m < 8 || (turns_over(i, 2, CGAL_PI / 6) && turns_over(i, 3, CGAL_PI / 6))))
+        L.corner.push_back(L.arc[i]);
     if(L.length > 0) loops.push_back(std::move(L));
   }
   if(loops.empty()) return;
@@ -408,8 +414,9 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       std::size_t last = 0;
       for(double w : inside)
       {
-        const std::size_t k = (std::max)(last + 1, std::size_t(std::lround(w / length * double(count + 1))));
-        if(k > count) break;
+        // a corner nearest a node still takes the point next to it: cutting the corner is worse
+        if(last + 1 > count) break;
+        const std::size_t k = (std::min)(count, (std::max)(last + 1, std::size_t(std::lround(w / length * double(count + 1)))));
         u[k] = w;
         last = k;
       }
