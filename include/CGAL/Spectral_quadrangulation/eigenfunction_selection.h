@@ -170,15 +170,7 @@ std::size_t remove_flat_border_nodes(Morse_smale_complex<TriangleMesh>& msc, con
   for(std::size_t e : msc.saddles()) border_saddle = border_saddle || msc.triangle_complex().edge_faces[e][1] == no_cell;
   if(!border_saddle) return 0;   // no border, or no node on it
   const std::vector<char> corner = border_corners(tm, 45., 2, np);
-  const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
-                                                CGAL::get_const_property_map(CGAL::vertex_point, tm));
-  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
-  std::vector<std::array<double, 3>> points(num_vertices(tm));
-  for(auto v : vertices(tm))
-  {
-    const auto& p = get(vpm, v);
-    points[get(vim, v)] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
-  }
+  const std::vector<std::array<double, 3>> points = vertex_points(tm, np);
   std::size_t removed = 0;
   for(int pass = 0; pass < 3; ++pass)
   {

@@ -19,6 +19,7 @@
 #include <CGAL/property_map.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <complex>
 #include <unordered_map>
@@ -128,6 +129,24 @@ Feature_lines detect_feature_lines(const TriangleMesh& tm, double angle_in_degre
   return chain_feature_lines(tm, ecm, np);
 }
 
+namespace internal {
+// The points as doubles, indexed by the vertex index map of `np`.
+template <class TriangleMesh, class NamedParameters>
+std::vector<std::array<double, 3>> vertex_points(const TriangleMesh& tm, const NamedParameters& np)
+{
+  const auto vpm = parameters::choose_parameter(parameters::get_parameter(np, internal_np::vertex_point),
+                                                CGAL::get_const_property_map(CGAL::vertex_point, tm));
+  const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+  std::vector<std::array<double, 3>> P(num_vertices(tm));
+  for(auto v : vertices(tm))
+  {
+    const auto& p = get(vpm, v);
+    P[get(vim, v)] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
+  }
+  return P;
+}
+} // namespace internal
+
 /// The border vertices at a convex corner, where the quad layout wants a node of one quad: the
 /// border turns towards the surface by more than `angle_in_degrees` between the chords to the
 /// vertices `window` steps before and after it along the border, and also between those
@@ -144,19 +163,10 @@ template <class TriangleMesh, class NamedParameters = parameters::Default_named_
 std::vector<char> border_corners(const TriangleMesh& tm, double angle_in_degrees = 45., std::size_t window = 2,
                                  const NamedParameters& np = parameters::default_values())
 {
-  using parameters::choose_parameter;
-  using parameters::get_parameter;
-  const auto vpm = choose_parameter(get_parameter(np, internal_np::vertex_point),
-                                    CGAL::get_const_property_map(CGAL::vertex_point, tm));
   const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
   const std::size_t n = num_vertices(tm), none = std::size_t(-1);
   typedef std::array<double, 3> V3;
-  std::vector<V3> P(n);
-  for(auto v : vertices(tm))
-  {
-    const auto& p = get(vpm, v);
-    P[get(vim, v)] = {CGAL::to_double(p.x()), CGAL::to_double(p.y()), CGAL::to_double(p.z())};
-  }
+  const std::vector<V3> P = internal::vertex_points(tm, np);
   auto minus = [](const V3& a, const V3& b) { return V3{a[0] - b[0], a[1] - b[1], a[2] - b[2]}; };
   auto dot = [](const V3& a, const V3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; };
   auto cross = [](const V3& a, const V3& b) {
