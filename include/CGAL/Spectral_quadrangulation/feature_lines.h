@@ -180,7 +180,7 @@ std::vector<char> border_corners(const TriangleMesh& tm, double angle_in_degrees
     const std::size_t s = get(vim, source(h, tm)), t = get(vim, target(h, tm));
     if(is_border(h, tm)) { succ[t] = s; pred[s] = t; continue; }
     const std::size_t u = get(vim, target(next(h, tm), tm));
-    const V3 c = cross(minus(P[t], P[s]), minus(P[u], P[s]));   // each face once per corner: the sum is 3×
+    const V3 c = cross(minus(P[t], P[s]), minus(P[u], P[s]));   // each face round s once: twice its area along its normal
     for(int k = 0; k < 3; ++k) normal[s][k] += c[k];
   }
   std::vector<char> corner(n, 0);
