@@ -1242,7 +1242,7 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   // node of one quad left but at a corner or a few where a side would bend, the output pure quads,
   // a manifold disk (χ = 1) whose border lies on the input's and keeps the square's corners,
   // near the input, its border edges evenly spread on the jagged hemisphere border, and under one
-  // quad in 300 inverted over the set
+  // quad in 800 inverted over the set
   // (issue 5 asks for none; before the removal of those border nodes 1–3 % were left, every one
   // on the squares at such a node, a 180° corner no move or collapse opens)
   std::mt19937 rng(5);
@@ -1311,7 +1311,9 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   BOOST_TEST(flat_before > 100u);
   BOOST_TEST(10 * flat_after <= flat_before, flat_after << " flat border nodes left of " << flat_before);
   BOOST_TEST(after <= before);
-  BOOST_TEST(300 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
+  // (measured: 14 of 12 897; 17 before a node of one quad moved onto a square's corner next to it,
+  // 188 before the border nodes of one quad were removed)
+  BOOST_TEST(800 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
   std::sort(distances.begin(), distances.end());
   BOOST_TEST(distances[distances.size() / 2] < 0.01);
 }

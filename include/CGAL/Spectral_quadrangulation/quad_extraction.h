@@ -363,6 +363,9 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
     for(int a = 0; a < 4; ++a)
       if(uses[std::minmax(q[a], q[(a + 1) % 4])] == 1) soup_next[q[a]] = q[(a + 1) % 4];
   std::vector<unsigned char> is_node(N, 0), done(N, 0);
+  std::vector<unsigned> quads_at(N, 0);
+  for(const auto& q : S.quads)
+    for(std::size_t g : q) ++quads_at[g];
   for(std::size_t g : S.node_point)
     if(g < N) is_node[g] = 1;
   for(std::size_t start = 0; start < N; ++start)
@@ -385,6 +388,29 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       if(is_node[ring[i]]) anchors.push_back(i);
     if(anchors.empty()) anchors.push_back(0);
     const std::size_t R = ring.size();
+    // a node of one quad (a convex corner of the layout) moves onto the nearest sharp corner of
+    // the border no farther than its farther neighbour on the border: left in the side next to
+    // the node, the corner bends it and the node's corner is 180° (a node three steps from a
+    // square's corner made such a quad; the random fields of atlas/fine_random_fields_with_border:
+    // 17 inverted quads → 14)
+    auto arc_gap = [&](const Loop& L, double a, double b) {
+      const double g = std::fmod(std::abs(a - b), L.length);
+      return (std::min)(g, L.length - g);
+    };
+    for(std::size_t i : anchors)
+    {
+      if(R < 3 || !is_node[ring[i]] || quads_at[ring[i]] != 1) continue;
+      const Place& before = place[(i + R - 1) % R];
+      const Place& after = place[(i + 1) % R];
+      const Loop& L = loops[place[i].loop];
+      if(before.loop != place[i].loop || after.loop != place[i].loop) continue;
+      const double reach = (std::max)(arc_gap(L, place[i].t, before.t), arc_gap(L, place[i].t, after.t));
+      double nearest = reach * (1 + 1e-9);
+      const double t = place[i].t;
+      for(double c : L.corner)
+        if(arc_gap(L, c, t) < nearest) { nearest = arc_gap(L, c, t); place[i].t = c; }
+      S.points[ring[i]] = point_at(L, place[i].t);
+    }
     for(std::size_t a = 0; a < anchors.size(); ++a)
     {
       const std::size_t i0 = anchors[a], i1 = anchors[(a + 1) % anchors.size()];
@@ -408,7 +434,7 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       {
         double w = std::fmod(sign * (c - place[i0].t), L.length);
         if(w < 0) w += L.length;
-        if(w > 0 && w < length) inside.push_back(w);
+        if(w > 1e-9 * L.length && w < length - 1e-9 * L.length) inside.push_back(w);   // not on a node
       }
       std::sort(inside.begin(), inside.end());
       std::size_t last = 0;
