@@ -4,7 +4,7 @@
 // usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]
 //                      [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]
 //                      [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal | --quasi-dual]
-//                      [--per-chain] [--hessian-orientation] [--uniform-size] [--threads N] [--report FILE.json]
+//                      [--per-chain] [--hessian-orientation] [--uniform-size] [--triangulate] [--threads N] [--report FILE.json]
 //                      [--complex FILE] [--quiet]
 // Files are plain numbers in the input's vertex order: --sizing one relative edge length per
 // vertex, --direction one vector (3 numbers) per vertex, --features vertex-index pairs (one
@@ -13,16 +13,22 @@
 // `l` elements when FILE ends in .obj, else CGAL's polylines text (one line "n x1 y1 z1 ... xn yn zn"
 // per polyline).
 // --per-chain gives each chain of layout sides its own grid count (per_chain_subdivision).
+// --triangulate accepts faces of more than three vertices (triangulate_faces: cut into triangles first).
 // Along a --direction FILE without singularities the package uses two stripe fields and the
 // field's own sizing;
 // --hessian-orientation asks for the paper's orientation term (use_stripe_orientation(false)),
 // --uniform-size for one size (use_direction_sizing(false)); a --sizing FILE also gives one.
 // --primal and --quasi-dual ask for that complex; without either the package chooses (the
 // quasi-dual one, and along a user direction field the primal one when it follows the field better).
+// An input whose faces are not oriented alike is read as a polygon soup and oriented (when that
+// needs no duplicated vertex).
 // exit status: 0 done, 1 invalid input (nothing written), 2 the method failed, 64 bad usage
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/IO/polygon_mesh_io.h>
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
 #include <CGAL/spectral_quadrangulation.h>
 #include <CGAL/Spectral_quadrangulation/quad_mesh_quality.h>
@@ -78,13 +84,13 @@ int main(int argc, char** argv)
   int d = 0;   // automatic
   double edge_length = 0;
   int threads = 0;
-  bool per_chain = false, hessian_orientation = false, uniform_size = false, regular_field = false;
+  bool per_chain = false, hessian_orientation = false, uniform_size = false, regular_field = false, triangulate = false;
   int complex = -1;   // -1: the package's choice (quasi-dual, primal tried along a user field), 0 quasi-dual, 1 primal
   std::string sizing_file, direction_file, features_file, nodes_file;
   const char* usage = "usage: quadrangulate [INPUT] [OUTPUT] [--faces N | --patches P | --edge-length H] [--subdivision D]\n"
                       "                     [--sizing FILE] [--direction curvature|none|FILE] [--features ANGLE|none|FILE]\n"
                       "                     [--nodes FILE] [--orientation-weight W] [--alignment-weight W] [--primal | --quasi-dual]\n"
-                      "                     [--per-chain] [--hessian-orientation] [--uniform-size] [--threads N]\n"
+                      "                     [--per-chain] [--hessian-orientation] [--uniform-size] [--triangulate] [--threads N]\n"
                       "                     [--report FILE.json] [--complex FILE] [--quiet]\n"
                       "INPUT defaults to CGAL's meshes/elephant.off, OUTPUT to <input-stem>_quad.off.\n"
                       "FILEs hold plain numbers in the input's vertex order: --sizing one relative edge length per vertex,\n"
@@ -107,6 +113,7 @@ int main(int argc, char** argv)
     else if(arg == "--primal") complex = 1;
     else if(arg == "--quasi-dual") complex = 0;
     else if(arg == "--per-chain") per_chain = true;
+    else if(arg == "--triangulate") triangulate = true;
     else if(arg == "--hessian-orientation") hessian_orientation = true;
     else if(arg == "--uniform-size") uniform_size = true;
     else if(arg == "--subdivision") d = static_cast<int>(value());
@@ -151,8 +158,22 @@ int main(int argc, char** argv)
   Mesh mesh, quads;
   if(!CGAL::IO::read_polygon_mesh(input, mesh))
   {
-    std::cerr << "quadrangulate: cannot read a polygon mesh from " << input << "\n";
-    return 1;
+    // faces not oriented alike (CGAL's *-shuffled.off): read as a soup and oriented, unless that
+    // has to duplicate vertices (a non-manifold input is the package's to refuse, by name)
+    std::vector<Mesh::Point> points;
+    std::vector<std::vector<std::size_t>> polygons;
+    bool oriented = CGAL::IO::read_polygon_soup(input, points, polygons) && !polygons.empty();
+    const std::size_t read_points = points.size();
+    oriented = oriented && CGAL::Polygon_mesh_processing::orient_polygon_soup(points, polygons) && points.size() == read_points &&
+               CGAL::Polygon_mesh_processing::is_polygon_soup_a_polygon_mesh(polygons);
+    if(!oriented)
+    {
+      std::cerr << "quadrangulate: cannot read a polygon mesh from " << input << "\n";
+      return 1;
+    }
+    mesh.clear();
+    CGAL::Polygon_mesh_processing::polygon_soup_to_polygon_mesh(points, polygons, mesh);
+    if(!quiet) std::cerr << "quadrangulate: " << input << ": faces reoriented alike\n";
   }
   // the per-vertex and per-edge files, in the input's vertex order
   typedef Mesh::Vertex_index Vertex;
@@ -224,7 +245,7 @@ int main(int argc, char** argv)
     auto run = [&](const auto& np) {
       const auto np2 = np.subdivision(d).orientation_weight(w1).alignment_weight(w2).visitor(Progress{quiet})
                          .sizing_map(sizing).node_vertices(nodes).layout_polylines(std::back_inserter(lines))
-                         .per_chain_subdivision(per_chain).use_stripe_orientation(regular_field && !hessian_orientation)
+                         .per_chain_subdivision(per_chain).triangulate_faces(triangulate).use_stripe_orientation(regular_field && !hessian_orientation)
                          .use_direction_sizing(regular_field && sizing_file.empty() && !uniform_size);
       auto with_complex = [&](const auto& np4) {
         if(complex < 0) return CGAL::spectral_quadrangulate(mesh, quads, np4);

@@ -99,6 +99,9 @@ struct Quadrangulation_report
   double field_deviation = 0;
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
   std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
+  /// Times a component was cut into four at its edge midpoints (the same surface) because no
+  /// candidate gave a valid layout at its own resolution (a few dozen vertices; holes of a few edges)
+  std::size_t refinements = 0;
   double vertex_distance = 0;                 ///< largest distance between the input and the quads, either way (input vertices; quad halves' centroids and edge midpoints) / bounding-box diagonal
   double seconds_operators = 0, seconds_direction_field = 0, seconds_eigenfunctions = 0, seconds_selection = 0,
          seconds_constrained = 0, seconds_parameterization = 0, seconds_extraction = 0, seconds_total = 0;
@@ -218,7 +221,51 @@ inline std::vector<std::size_t> morton_ranks(const std::vector<Canonical_kernel:
   return rank;
 }
 
-// The caller's mesh and maps into `in`, after the input checks (in the caller's numbering).
+// A face of more than three vertices (canonical numbers, in its order) cut into triangles, for
+// triangulate_faces: the fan from the corner whose worst triangle is the fullest (area over its
+// longest edge squared, every triangle facing the face's Newell normal), corners tried from the
+// lowest number on, so that the choice does not depend on the data structure (a quad: the
+// better diagonal). A face with no fan of triangles of non-zero area facing its normal (a
+// polygon too far from star-shaped) is refused by name.
+inline void triangulate_polygon(std::vector<std::size_t> ring, const std::vector<Canonical_kernel::Point_3>& points,
+                                std::size_t face, std::vector<std::array<std::size_t, 4>>& triangles)
+{
+  typedef Canonical_kernel::Vector_3 Vector;
+  std::rotate(ring.begin(), std::min_element(ring.begin(), ring.end()), ring.end());
+  const std::size_t k = ring.size();
+  Vector normal(0, 0, 0);
+  for(std::size_t i = 0; i < k; ++i)
+    normal = normal + CGAL::cross_product(points[ring[i]] - CGAL::ORIGIN, points[ring[(i + 1) % k]] - CGAL::ORIGIN);
+  const double length = std::sqrt(normal.squared_length());
+  double best = -std::numeric_limits<double>::infinity();
+  std::size_t start = 0;
+  for(std::size_t s = 0; s < k && length > 0; ++s)
+  {
+    double worst = std::numeric_limits<double>::infinity();
+    for(std::size_t i = 1; i + 1 < k; ++i)
+    {
+      const auto& a = points[ring[s]];
+      const auto& b = points[ring[(s + i) % k]];
+      const auto& c = points[ring[(s + i + 1) % k]];
+      const double twice_area = CGAL::cross_product(b - a, c - a) * normal / length;
+      const double longest = (std::max)((b - a).squared_length(), (std::max)((c - b).squared_length(), (a - c).squared_length()));
+      worst = (std::min)(worst, 0.5 * twice_area / longest);
+    }
+    if(worst > best) { best = worst; start = s; }
+  }
+  if(!(best > degenerate_face_ratio))
+    throw_invalid_input("face " + std::to_string(face) + " (" + std::to_string(k) +
+                        " vertices) has no fan of triangles of non-zero area facing its normal");
+  for(std::size_t i = 1; i + 1 < k; ++i)
+  {
+    std::array<std::size_t, 4> t{ring[start], ring[(start + i) % k], ring[(start + i + 1) % k], face};
+    std::rotate(t.begin(), std::min_element(t.begin(), t.begin() + 3), t.begin() + 3);
+    triangles.push_back(t);
+  }
+}
+
+// The caller's mesh and maps into `in`, after the input checks (in the caller's numbering); with
+// triangulate_faces(true), its faces of more than three vertices are cut into triangles here.
 template <class TriangleMesh, class NamedParameters>
 void make_canonical_input(const TriangleMesh& tm, const NamedParameters& np, Canonical_input& in)
 {
@@ -230,7 +277,8 @@ void make_canonical_input(const TriangleMesh& tm, const NamedParameters& np, Can
   const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
   const auto fim = CGAL::get_initialized_face_index_map(tm, np);
   const Point_geometry<TriangleMesh, std::decay_t<decltype(vpm)>> geometry(tm, vpm);
-  check_triangle_mesh(tm, vpm, vim, fim, geometry);
+  const bool triangulate = choose_parameter(get_parameter(np, internal_np::triangulate_faces), false);
+  check_triangle_mesh(tm, vpm, vim, fim, geometry, triangulate);
 
   // the canonical numbering: vertices along a Morton curve of their points in the bounding box
   // (ties by coordinates, then by the caller's index), faces by their vertex triples
@@ -249,11 +297,17 @@ void make_canonical_input(const TriangleMesh& tm, const NamedParameters& np, Can
   for(const auto& p : ordered) in.mesh.add_vertex(p);
   std::vector<std::array<std::size_t, 4>> triangles;   // three vertices, then the caller's face index
   triangles.reserve(num_faces(tm));
+  std::vector<std::size_t> ring;
   for(auto f : faces(tm))
   {
-    std::array<std::size_t, 4> t{0, 0, 0, get(fim, f)};
-    std::size_t k = 0;
-    for(auto h : halfedges_around_face(halfedge(f, tm), tm)) t[k++] = rank[get(vim, target(h, tm))];
+    ring.clear();
+    for(auto h : halfedges_around_face(halfedge(f, tm), tm)) ring.push_back(rank[get(vim, target(h, tm))]);
+    if(ring.size() > 3)
+    {
+      triangulate_polygon(ring, ordered, get(fim, f), triangles);
+      continue;
+    }
+    std::array<std::size_t, 4> t{ring[0], ring[1], ring[2], get(fim, f)};
     std::rotate(t.begin(), std::min_element(t.begin(), t.begin() + 3), t.begin() + 3);
     triangles.push_back(t);
   }
@@ -1183,6 +1237,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.parameterization_folds += P.parameterization_folds;
   R.unlocated_samples += P.unlocated_samples;
   R.collapsed_quads += P.collapsed_quads;
+  R.refinements += P.refinements;
   R.feature_edges += P.feature_edges;
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;
   R.feature_corners += P.feature_corners;
@@ -1310,6 +1365,43 @@ Quadrangulation_report quadrangulate_along_field(const Canonical_input& in, cons
   return R;
 }
 
+// quadrangulate_along_field on `part` (refined first when it has fewer than `minimum` vertices);
+// when that fails (no candidate with a valid layout: a component of a few dozen vertices has no
+// saddle left after the simplification, one with many holes of six edges has border saddles
+// that cannot be placed), again on the component cut into four, twice at most, for the size
+// asked of the component itself (the default, faces ≈ vertices, counts its own vertices).
+// CGAL's cross and u (40 and 86 vertices) and elephant-with-holes (106 holes) failed before.
+template <class SolverParameters>
+Quadrangulation_report quadrangulate_refining(const Canonical_input& part, std::size_t minimum, const Run_options& o,
+                                              const SolverParameters& snp, Visitor_hooks& visitor, double share,
+                                              Quad_soup& out, std::vector<std::unique_ptr<Canonical_input>>& holder)
+{
+  const Canonical_input* current = &refined_enough(part, minimum, holder);
+  Run_options asked = o;
+  if(o.size == Run_options::default_faces && share > 0)
+  {
+    asked.size = Run_options::faces;
+    asked.size_value = double(num_vertices(current->mesh)) / share;
+  }
+  for(std::size_t round = 0;; ++round)
+  {
+    try
+    {
+      out = Quad_soup();
+      Quadrangulation_report R = quadrangulate_along_field(*current, round == 0 ? o : asked, snp, visitor, share, out);
+      R.refinements += round;
+      return R;
+    }
+    catch(const Quadrangulation_failure&)
+    {
+      if(round == 2) throw;
+    }
+    holder.push_back(std::make_unique<Canonical_input>());
+    subdivide_canonical_input(*current, *holder.back());
+    current = holder.back().get();
+  }
+}
+
 // Every component of `in`, one by one (the requested size shared by area), into one soup.
 template <class SolverParameters>
 Quadrangulation_report quadrangulate_components(const Canonical_input& in, const Run_options& o, const SolverParameters& snp,
@@ -1328,7 +1420,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
   std::vector<std::unique_ptr<Canonical_input>> refinements;
   if(count == 1)
   {
-    Quadrangulation_report R = quadrangulate_along_field(refined_enough(in, minimum_vertices, refinements), o, snp, visitor, 1., soup);
+    Quadrangulation_report R = quadrangulate_refining(in, minimum_vertices, o, snp, visitor, 1., soup, refinements);
     R.input_vertices = num_vertices(in.mesh);   // the caller's, not the refinement's
     R.input_faces = num_faces(in.mesh);
     return R;
@@ -1358,7 +1450,7 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
     const std::string which = "component " + std::to_string(c) + " (" + std::to_string(faces_in[c]) + " faces): ";
     try
     {
-      P = quadrangulate_along_field(refined_enough(part, minimum_vertices, refinements), o, snp, visitor, area[c] / total, quads);
+      P = quadrangulate_refining(part, minimum_vertices, o, snp, visitor, area[c] / total, quads, refinements);
     }
     catch(const Invalid_input& e) { throw Invalid_input(which + e.what()); }
     catch(const Quadrangulation_failure& e) { throw Quadrangulation_failure(which + e.what()); }
@@ -1430,6 +1522,12 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     a feature (CGAL's `detect_sharp_edges`); default: no detection.\cgalParamNEnd
 ///   \cgalParamNBegin{node_vertices} a range of vertices that must be critical points of the
 ///     field (eq. 16); default: none.\cgalParamNEnd
+///   \cgalParamNBegin{triangulate_faces} false (the default): a face of more than three vertices
+///     is `Invalid_input`; true: such faces are cut into triangles on the package's own copy (a
+///     fan from the corner that gives the fullest triangles; a quad: the better diagonal), so that
+///     a quad or polygon mesh can be remeshed; a face with no fan of triangles facing its normal
+///     is still refused. The caller's mesh is read only (the in-place overload replaces it by
+///     the quads at the end, as always).\cgalParamNEnd
 ///   \cgalParamNBegin{per_chain_subdivision} false (the default): every layout quad gets the d × d
 ///     grid of the paper; true: the quad sides tied through opposite sides and gluing (chains)
 ///     whose length is over 1.5 d or under d / 1.5 grid steps get that count instead of d (at

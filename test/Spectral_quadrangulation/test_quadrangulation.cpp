@@ -1208,6 +1208,69 @@ BOOST_AUTO_TEST_CASE(random_fields_with_border_give_open_quad_meshes)
   BOOST_TEST(2 * valid >= trials, valid << " valid atlases of " << trials);
 }
 
+// A level-4 sphere with the stars of `holes` vertices far apart removed: holes of five or six edges.
+inline Mesh sphere_with_small_holes(int holes)
+{
+  const Mesh s = unit_sphere(4);
+  std::vector<char> removed(s.number_of_vertices(), 0), near(s.number_of_vertices(), 0);
+  int made = 0;
+  for(std::size_t i = 0; i < s.number_of_vertices() && made < holes; i += 37)
+  {
+    const Vertex v(static_cast<Mesh::size_type>(i));
+    if(near[i]) continue;
+    removed[i] = 1;
+    ++made;
+    for(auto u : s.vertices_around_target(s.halfedge(v)))   // two rings kept apart
+      for(auto w : s.vertices_around_target(s.halfedge(u))) near[std::size_t(w)] = 1;
+  }
+  std::vector<Point> points;
+  std::vector<std::size_t> index(s.number_of_vertices());
+  for(auto v : s.vertices())
+    if(!removed[std::size_t(v)]) { index[std::size_t(v)] = points.size(); points.push_back(s.point(v)); }
+  std::vector<std::array<std::size_t, 3>> triangles;
+  for(auto f : s.faces())
+  {
+    std::array<std::size_t, 3> t{};
+    int k = 0;
+    bool keep = true;
+    for(auto v : s.vertices_around_face(s.halfedge(f))) { keep = keep && !removed[std::size_t(v)]; t[k++] = index[std::size_t(v)]; }
+    if(keep) triangles.push_back(t);
+  }
+  return from_soup(points, triangles);
+}
+
+BOOST_AUTO_TEST_CASE(small_holes_leave_one_border_saddle_a_maximum)
+{
+  // a small hole has one border minimum and one border saddle, whose two descending paths end at
+  // that minimum: a maximum reached by the saddles of two such holes cannot be freed by cancelling
+  // one with its minimum, and the atlas refused every layout of CGAL's elephant-with-holes; the
+  // separation now splits a maximum off instead. On 40 holes and four random fields: every
+  // maximum reached by one border saddle at most (up to 7 before), the invariants kept. (The
+  // atlases of these fields are still refused, for want of a free endpoint of a border saddle:
+  // other saddles' descending paths to the hole's minimum cross its rim. The pipeline then
+  // doubles the eigenvalue or refines the mesh: api/components_without_a_layout_at_first.)
+  const Mesh m = sphere_with_small_holes(40);
+  std::size_t holes = 0;
+  for(auto h : m.halfedges()) holes += m.is_border(h);
+  BOOST_TEST_REQUIRE(holes >= 150u);   // border edges: 40 holes of 5 or 6
+  std::mt19937 rng(3);
+  for(int trial = 0; trial < 4; ++trial)
+  {
+    const Eigen::VectorXd f = random_field(m, rng, 8, 12.);
+    MSC msc = SQ::internal::simplified_complex(m, f, 150, CGAL::parameters::default_values());
+    BOOST_TEST(msc.check_invariants().empty(), msc.check_invariants());
+    std::map<std::size_t, int> border_saddles_at;
+    for(const auto& sp : msc.separatrices())
+      if(sp.ascending && sp.extremum != SQ::internal::no_cell && msc.triangle_complex().edge_faces[sp.saddle][1] == SQ::internal::no_cell)
+        ++border_saddles_at[sp.extremum];
+    int most = 0;
+    for(const auto& [x, n] : border_saddles_at) most = (std::max)(most, n);
+    BOOST_TEST(most <= 1, "trial " << trial << ": a maximum reached by " << most << " border saddles");
+    const SQ::Quasi_dual_atlas A(msc, 2);
+    if(!A.is_valid()) BOOST_TEST_MESSAGE("trial " << trial << ": " << A.error());
+  }
+}
+
 BOOST_AUTO_TEST_CASE(border_corners_are_found_where_the_border_turns)
 {
   // a square: its four corners and the vertices next to them along the border, nothing else;
@@ -1890,6 +1953,37 @@ BOOST_AUTO_TEST_CASE(same_output_whatever_the_thread_count)
   BOOST_TEST(different == 0u);
 }
 
+BOOST_AUTO_TEST_CASE(components_without_a_layout_at_first)
+{
+  // CGAL meshes on which every candidate's atlas was refused (Quadrangulation_failure): cross and
+  // u (40 and 86 vertices: no saddle left once extrema of valence < 3 are gone), bones (one part
+  // of 146 faces, the same), elephant-with-holes (106 holes of six edges) and boeing (border
+  // saddles of small loops sharing their maxima). Now the band goes to twice the value, the
+  // component is refined at its edge midpoints, and the separation of border saddles splits
+  // maxima: each gives a pure-quad, manifold mesh with the input's Euler characteristic, closed
+  // iff the input is. (Their quads are poor at the holes: elephant-with-holes 147 of 2400
+  // inverted, boeing 178 of 10109; asserted: under one in ten.)
+  std::size_t refined = 0;
+  for(const char* name : {"cross", "u", "bones", "elephant-with-holes", "boeing"})
+  {
+    const Mesh m = read(CGAL::data_file_path(std::string("meshes/") + name + ".off"));
+    Mesh q;
+    SQ::Quadrangulation_report R;
+    BOOST_REQUIRE_NO_THROW(R = CGAL::spectral_quadrangulate(m, q));
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
+    BOOST_TEST_MESSAGE(name << ": " << Qm.quads << " quads, " << Qm.inverted_quads << " inverted, Hausdorff "
+                            << Qm.hausdorff_relative << ", refinements " << R.refinements);
+    BOOST_TEST(Qm.faces > 0u, name);
+    BOOST_TEST(Qm.faces == Qm.quads, name);
+    BOOST_TEST(Qm.manifold, name);
+    BOOST_TEST(Qm.closed == CGAL::is_closed(m), name);
+    BOOST_TEST(Qm.euler_characteristic == long(m.number_of_vertices()) - long(m.number_of_edges()) + long(m.number_of_faces()), name);
+    BOOST_TEST(Qm.inverted_quads * 10 < Qm.quads, name << ": " << Qm.inverted_quads << " inverted");
+    refined += R.refinements;
+  }
+  BOOST_TEST(refined > 0u);   // u needs its refinement
+}
+
 BOOST_AUTO_TEST_CASE(several_components_one_by_one)
 {
   // a sphere and a torus of very different sizes in one mesh: each quadrangulated alone, χ kept
@@ -2159,6 +2253,70 @@ void documented_outcome(Mesh m, const std::string& what, bool must_refuse)
     BOOST_TEST(in_place.number_of_faces() == before.number_of_faces(), what);
     BOOST_TEST(in_place.number_of_vertices() == before.number_of_vertices(), what);
   }
+}
+
+BOOST_AUTO_TEST_CASE(polygon_faces_on_request)
+{
+  // a mesh of quads (a 24 × 12 torus) and one with an L-shaped hexagon (not convex: the fans from
+  // four of its six corners fold over): Invalid_input naming the parameter
+  // without triangulate_faces, quads with it, the caller's mesh untouched (read only), and in
+  // place replaced by the quads; a crossed quad (a bow tie, no fan facing its normal) still refused
+  Mesh ring;
+  {
+    const int nu = 24, nv = 12;
+    std::vector<Vertex> v;
+    for(int i = 0; i < nu; ++i)
+      for(int j = 0; j < nv; ++j)
+      {
+        const double a = 2 * CGAL_PI * i / nu, b = 2 * CGAL_PI * j / nv;
+        v.push_back(ring.add_vertex(Point((2 + std::cos(b)) * std::cos(a), (2 + std::cos(b)) * std::sin(a), std::sin(b))));
+      }
+    for(int i = 0; i < nu; ++i)
+      for(int j = 0; j < nv; ++j)
+        ring.add_face(v[i * nv + j], v[((i + 1) % nu) * nv + j], v[((i + 1) % nu) * nv + (j + 1) % nv], v[i * nv + (j + 1) % nv]);
+  }
+  Mesh ell;   // an L of three unit squares: one hexagon and two triangles closing it into a square
+  {
+    auto a = ell.add_vertex(Point(0, 0, 0)), b = ell.add_vertex(Point(2, 0, 0)), c = ell.add_vertex(Point(2, 1, 0)),
+         d = ell.add_vertex(Point(1, 1, 0)), e = ell.add_vertex(Point(1, 2, 0)), f = ell.add_vertex(Point(0, 2, 0)),
+         g = ell.add_vertex(Point(2, 2, 0));
+    ell.add_face(std::vector<Vertex>{a, b, c, d, e, f});
+    ell.add_face(c, g, d);
+    ell.add_face(d, g, e);
+  }
+  for(const Mesh* m : {&ring, &ell})
+  {
+    const Mesh before = *m;
+    Mesh q;
+    try
+    {
+      CGAL::spectral_quadrangulate(*m, q);
+      BOOST_TEST(false, "a polygon mesh was accepted");
+    }
+    catch(const SQ::Invalid_input& e) { BOOST_TEST(std::string(e.what()).find("triangulate_faces") != std::string::npos, e.what()); }
+    SQ::Quadrangulation_report R;
+    BOOST_REQUIRE_NO_THROW(R = CGAL::spectral_quadrangulate(*m, q, SQP::triangulate_faces(true)));
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, *m);
+    BOOST_TEST(Qm.faces > 0u);
+    BOOST_TEST(Qm.faces == Qm.quads);
+    BOOST_TEST(Qm.closed == CGAL::is_closed(*m));
+    BOOST_TEST(Qm.euler_characteristic == long(m->number_of_vertices()) - long(m->number_of_edges()) + long(m->number_of_faces()));
+    BOOST_TEST(Qm.inverted_quads == 0u);
+    BOOST_TEST(Qm.hausdorff_relative < (m == &ell ? 1e-9 : 0.05));   // the L is planar: the quads lie on it
+    BOOST_TEST(m->number_of_faces() == before.number_of_faces());
+    Mesh in_place = before;
+    CGAL::spectral_quadrangulate(in_place, SQP::triangulate_faces(true));
+    BOOST_TEST(in_place.number_of_faces() == q.number_of_faces());
+  }
+  Mesh bow;
+  {
+    auto a = bow.add_vertex(Point(0, 0, 0)), b = bow.add_vertex(Point(1, 1, 0)), c = bow.add_vertex(Point(1, 0, 0)),
+         d = bow.add_vertex(Point(0, 1, 0));
+    bow.add_face(a, b, c, d);
+  }
+  Mesh q;
+  BOOST_CHECK_THROW(CGAL::spectral_quadrangulate(bow, q, SQP::triangulate_faces(true)), SQ::Invalid_input);
+  BOOST_TEST(q.number_of_faces() == 0u);
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_end_to_end)

@@ -775,33 +775,60 @@ public:
   /// On a mesh with border: leaves every maximum reached by one border saddle at most, as the
   /// quasi-dual atlas needs (it moves that maximum onto the border, onto the saddle). A maximum
   /// reached by several keeps the one of shortest ascending separatrix; the others are cancelled
-  /// with a border minimum of theirs (a cancellation of the doubled surface). Repeated until
-  /// none is left that can be cancelled; returns the number of cancellations.
+  /// with a border minimum of theirs (a cancellation of the doubled surface). Where none can be
+  /// (a small hole has one border minimum and one border saddle, whose two descending paths end
+  /// at that minimum), the first face of the ascending separatrix of one of the others becomes a
+  /// maximum of its own, with a new saddle between it and the old one (an anti-cancellation):
+  /// without it, a mesh with many small holes (CGAL's elephant-with-holes, 106 holes of six
+  /// edges) had no valid layout at all. Repeated until none is left that can be separated;
+  /// returns the number of cancellations and splits.
   std::size_t separate_border_saddles()
   {
     internal::Stopwatch clock;
     std::size_t removed = 0;
     for(std::size_t round = 0; round < saddles_.size() + 1; ++round)
     {
-      std::map<std::size_t, std::vector<std::pair<std::size_t, std::size_t>>> at_max;   // max → (length, saddle)
-      for(const Separatrix& sp : separatrices_)
+      std::map<std::size_t, std::vector<std::pair<std::size_t, std::size_t>>> at_max;   // max → (length, separatrix)
+      for(std::size_t k = 0; k < separatrices_.size(); ++k)
+      {
+        const Separatrix& sp = separatrices_[k];
         if(sp.ascending && sp.extremum != internal::no_cell && complex_.edge_faces[sp.saddle][1] == internal::no_cell)
-          at_max[sp.extremum].push_back({sp.cells.size(), sp.saddle});
+          at_max[sp.extremum].push_back({sp.cells.size(), k});
+      }
       std::size_t round_removed = 0;
       for(auto& [x, list] : at_max)
       {
         if(list.size() < 2) continue;
         std::sort(list.begin(), list.end());
-        for(std::size_t i = 1; i < list.size(); ++i)
+        bool done = false;
+        for(std::size_t i = 1; i < list.size() && !done; ++i)
         {
-          const std::size_t e = list[i].second;
+          const std::size_t e = separatrices_[list[i].second].saddle;
           double p;
           Separatrix sp;
           if(!gradient_.is_critical_edge(e) || !cancellation_candidate(e, false, p, sp)) continue;
           reverse_path(sp);
-          ++round_removed;
-          break;   // the paths of the others may have changed: one per maximum and round
+          done = true;   // the paths of the others may have changed: one per maximum and round
         }
+        // none cancels: on the longest path with a face of its own before it meets another's,
+        // the last such face becomes the new maximum (the largest basin that separates them: the
+        // atlas puts that maximum on an endpoint of the saddle whose faces all flow into it)
+        for(std::size_t i = list.size(); i-- > 0 && !done;)
+        {
+          const Separatrix& sp = separatrices_[list[i].second];
+          std::set<std::size_t> others{x};
+          for(std::size_t j = 0; j < list.size(); ++j)
+            if(j != i) others.insert(separatrices_[list[j].second].cells.begin(), separatrices_[list[j].second].cells.end());
+          std::size_t k = 0;
+          while(k < sp.cells.size() && !others.count(sp.cells[k])) ++k;
+          if(k == 0) continue;
+          const std::size_t t = sp.cells[k - 1], paired = gradient_.face_edge[t];
+          if(paired == internal::no_cell) continue;
+          gradient_.face_edge[t] = internal::no_cell;
+          gradient_.edge_face[paired] = internal::no_cell;
+          done = true;
+        }
+        round_removed += done;
       }
       if(round_removed == 0) break;
       removed += round_removed;

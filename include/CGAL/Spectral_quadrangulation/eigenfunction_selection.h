@@ -241,7 +241,7 @@ Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen:
 /// to P saddles (on the field divided by its local amplitude, so that the count follows the
 /// metric where eigenfunctions localize); among those with a valid quasi-dual atlas whose count is within ±15 % of P, the
 /// lowest mean E_square + 4 × (relative miss in count), else the nearest in count. The saddle count grows like λ, so a band
-/// whose counts all miss is re-centred at λ·P/count (twice at most).
+/// whose counts all miss is re-centred at λ·P/count, and one without any valid atlas at 2λ (twice at most).
 /// \param tm the triangle mesh of `ops`
 /// \param ops its discrete operators
 /// \param patches the layout size wanted (quads of the quasi-dual complex)
@@ -398,8 +398,12 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       S.candidates.push_back(C);
     }
     S.seconds_scoring += std::chrono::duration<double>(Clock::now() - t).count();
-    if(best_score < 1e6 || !(nearest_count > 0)) break;
-    sigma *= patches / nearest_count;
+    if(best_score < 1e6) break;
+    if(nearest_count > 0) sigma *= patches / nearest_count;
+    // no valid layout in the band at all (the lowest modes of a small component leave no saddle
+    // once extrema of valence < 3 are gone: CGAL's bones): twice the value, more saddles
+    else if(!S.atlas) sigma *= 2;
+    else break;
   }
   // the runners-up, by score and then band order (stable: deterministic)
   std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.value < b.value; });

@@ -68,9 +68,11 @@ std::vector<std::size_t> incoming_halfedges(const PolygonMesh& pm, const VertexI
 }
 
 /// Checks that `tm` is a non-empty, manifold, pure triangle mesh without isolated vertices or
-/// multi-edges (connectivity only).
+/// multi-edges (connectivity only); with `polygons`, faces of more than three vertices pass
+/// (the caller triangulates them).
 template <class TriangleMesh, class VertexIndexMap, class FaceIndexMap>
-void check_mesh_connectivity(const TriangleMesh& tm, const VertexIndexMap& vim, const FaceIndexMap& fim)
+void check_mesh_connectivity(const TriangleMesh& tm, const VertexIndexMap& vim, const FaceIndexMap& fim,
+                             bool polygons = false)
 {
   typedef boost::graph_traits<TriangleMesh> GT;
   if(num_vertices(tm) == 0 || num_faces(tm) == 0)
@@ -85,9 +87,10 @@ void check_mesh_connectivity(const TriangleMesh& tm, const VertexIndexMap& vim, 
   {
     std::size_t degree = 0;
     for(auto h : CGAL::halfedges_around_face(halfedge(f, tm), tm)) { (void)h; ++degree; }
-    if(degree != 3)
+    if(degree < 3 || (degree > 3 && !polygons))
       throw_invalid_input("face " + std::to_string(get(fim, f)) + " has " + std::to_string(degree) +
-                          " vertices; only triangle meshes are accepted");
+                          " vertices; only triangle meshes are accepted" +
+                          (degree > 3 ? " (triangulate_faces(true) cuts such faces into triangles on a copy)" : ""));
   }
 
   // A manifold vertex has one umbrella: its CCW walk reaches every halfedge that ends at it,
@@ -115,11 +118,12 @@ void check_mesh_connectivity(const TriangleMesh& tm, const VertexIndexMap& vim, 
 }
 
 /// Checks the connectivity (above), then finite coordinates and faces of non-zero area,
-/// measured by `geometry` (the points or a user metric).
+/// measured by `geometry` (the points or a user metric); with `polygons`, the faces of more than
+/// three vertices are left to the caller's triangulation.
 template <class TriangleMesh, class VertexPointMap, class VertexIndexMap, class FaceIndexMap,
           class Geometry>
 void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, const VertexIndexMap& vim,
-                         const FaceIndexMap& fim, const Geometry& geometry)
+                         const FaceIndexMap& fim, const Geometry& geometry, bool polygons = false)
 {
   if(num_vertices(tm) != 0)
     for(auto v : vertices(tm))
@@ -133,11 +137,12 @@ void check_triangle_mesh(const TriangleMesh& tm, const VertexPointMap& vpm, cons
         throw_invalid_input(os.str());
       }
     }
-  check_mesh_connectivity(tm, vim, fim);
+  check_mesh_connectivity(tm, vim, fim, polygons);
 
   for(auto f : faces(tm))
   {
     const auto h = halfedge(f, tm);
+    if(polygons && next(next(next(h, tm), tm), tm) != h) continue;
     const double a = geometry.length(h), b = geometry.length(next(h, tm)), c = geometry.length(prev(h, tm));
     if(!(std::isfinite(a) && std::isfinite(b) && std::isfinite(c)) || !(a > 0 && b > 0 && c > 0))
       throw_invalid_input("face " + std::to_string(get(fim, f)) +

@@ -15,6 +15,7 @@ CGAL_SQ_NP(use_quasi_dual_complex_t,                use_quasi_dual_complex,     
 CGAL_SQ_NP(use_stripe_orientation_t,                use_stripe_orientation,                use_stripe_orientation)
 CGAL_SQ_NP(use_direction_sizing_t,                  use_direction_sizing,                  use_direction_sizing)
 CGAL_SQ_NP(per_chain_subdivision_t,                 per_chain_subdivision,                 per_chain_subdivision)
+CGAL_SQ_NP(triangulate_faces_t,                     triangulate_faces,                     triangulate_faces)
 CGAL_SQ_NP(number_of_candidate_eigenfunctions_t,    number_of_candidate_eigenfunctions,    number_of_candidate_eigenfunctions)
 CGAL_SQ_NP(feature_angle_t,                         feature_angle,                         feature_angle)
 CGAL_SQ_NP(node_vertices_t,                         node_vertices,                         node_vertices)
