@@ -49,5 +49,10 @@ if(BUILD_TESTING)
              COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../../test/Spectral_quadrangulation/scripts/test_benchmark_set.sh
                      ${SQ_BENCHMARK_SET_ARGS} ${CMAKE_CURRENT_BINARY_DIR}/benchmark_set)
     set_tests_properties(quadrangulate_benchmark_set PROPERTIES LABELS "tool;shared_data" TIMEOUT 2400)
+    # every mesh of CGAL's data/meshes: quads or a refusal by name, never a failure or a crash
+    add_test(NAME quadrangulate_cgal_data_sweep
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/../../test/Spectral_quadrangulation/scripts/test_cgal_data_sweep.sh
+                     $<TARGET_FILE:quadrangulate> ${CGAL_DATA_DIR}/meshes ${CMAKE_CURRENT_BINARY_DIR}/cgal_data_sweep)
+    set_tests_properties(quadrangulate_cgal_data_sweep PROPERTIES LABELS "tool" TIMEOUT 1800)
   endif()
 endif()
