@@ -51,6 +51,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <numeric>
 #include <map>
 #include <cmath>
 #include <cstddef>
@@ -225,8 +226,8 @@ inline std::vector<std::size_t> morton_ranks(const std::vector<Canonical_kernel:
 // triangulate_faces: the fan from the corner whose worst triangle is the fullest (area over its
 // longest edge squared, every triangle facing the face's Newell normal), corners tried from the
 // lowest number on, so that the choice does not depend on the data structure (a quad: the
-// better diagonal). A face with no fan of triangles of non-zero area facing its normal (a
-// polygon too far from star-shaped) is refused by name.
+// better diagonal); without such a fan, ear clipping on the plane of that normal. A face that
+// gives neither (a bow tie, whose normal vanishes) is refused by name.
 inline void triangulate_polygon(std::vector<std::size_t> ring, const std::vector<Canonical_kernel::Point_3>& points,
                                 std::size_t face, std::vector<std::array<std::size_t, 4>>& triangles)
 {
@@ -237,31 +238,69 @@ inline void triangulate_polygon(std::vector<std::size_t> ring, const std::vector
   for(std::size_t i = 0; i < k; ++i)
     normal = normal + CGAL::cross_product(points[ring[i]] - CGAL::ORIGIN, points[ring[(i + 1) % k]] - CGAL::ORIGIN);
   const double length = std::sqrt(normal.squared_length());
-  double best = -std::numeric_limits<double>::infinity();
-  std::size_t start = 0;
-  for(std::size_t s = 0; s < k && length > 0; ++s)
-  {
-    double worst = std::numeric_limits<double>::infinity();
-    for(std::size_t i = 1; i + 1 < k; ++i)
-    {
-      const auto& a = points[ring[s]];
-      const auto& b = points[ring[(s + i) % k]];
-      const auto& c = points[ring[(s + i + 1) % k]];
-      const double twice_area = CGAL::cross_product(b - a, c - a) * normal / length;
-      const double longest = (std::max)((b - a).squared_length(), (std::max)((c - b).squared_length(), (a - c).squared_length()));
-      worst = (std::min)(worst, 0.5 * twice_area / longest);
-    }
-    if(worst > best) { best = worst; start = s; }
-  }
-  if(!(best > degenerate_face_ratio))
-    throw_invalid_input("face " + std::to_string(face) + " (" + std::to_string(k) +
-                        " vertices) has no fan of triangles of non-zero area facing its normal");
-  for(std::size_t i = 1; i + 1 < k; ++i)
-  {
-    std::array<std::size_t, 4> t{ring[start], ring[(start + i) % k], ring[(start + i + 1) % k], face};
+  if(!(length > 0))
+    throw_invalid_input("face " + std::to_string(face) + " (" + std::to_string(k) + " vertices) has no normal (a bow tie?)");
+  const Vector n = normal / length;
+  // the triangle of ring positions (a, b, c): area along n over its longest edge squared
+  auto fullness = [&](std::size_t a, std::size_t b, std::size_t c) {
+    const auto &pa = points[ring[a]], &pb = points[ring[b]], &pc = points[ring[c]];
+    const double longest = (std::max)((pb - pa).squared_length(), (std::max)((pc - pb).squared_length(), (pa - pc).squared_length()));
+    return 0.5 * (CGAL::cross_product(pb - pa, pc - pa) * n) / longest;
+  };
+  auto add = [&](std::size_t a, std::size_t b, std::size_t c) {
+    std::array<std::size_t, 4> t{ring[a], ring[b], ring[c], face};
     std::rotate(t.begin(), std::min_element(t.begin(), t.begin() + 3), t.begin() + 3);
     triangles.push_back(t);
+  };
+  double best = -std::numeric_limits<double>::infinity();
+  std::size_t start = 0;
+  for(std::size_t s = 0; s < k; ++s)
+  {
+    double worst = std::numeric_limits<double>::infinity();
+    for(std::size_t i = 1; i + 1 < k; ++i) worst = (std::min)(worst, fullness(s, (s + i) % k, (s + i + 1) % k));
+    if(worst > best) { best = worst; start = s; }
   }
+  if(best > degenerate_face_ratio)
+  {
+    for(std::size_t i = 1; i + 1 < k; ++i) add(start, (start + i) % k, (start + i + 1) % k);
+    return;
+  }
+  // no fan: ear clipping on the plane of n (a polygon that is not star-shaped, CGAL's mpi.off),
+  // each time the fullest ear with no other corner in it
+  const Vector e1 = CGAL::cross_product(n, std::abs(n.x()) < 0.6 ? Vector(1, 0, 0) : Vector(0, 1, 0));
+  const Vector e2 = CGAL::cross_product(n, e1);
+  std::vector<std::array<double, 2>> xy;
+  for(std::size_t v : ring) xy.push_back({(points[v] - CGAL::ORIGIN) * e1, (points[v] - CGAL::ORIGIN) * e2});
+  auto left_of = [&](std::size_t a, std::size_t b, std::size_t c) {   // c on the left of a → b, or on it
+    return (xy[b][0] - xy[a][0]) * (xy[c][1] - xy[a][1]) - (xy[b][1] - xy[a][1]) * (xy[c][0] - xy[a][0]) >= 0;
+  };
+  std::vector<std::size_t> left(k);
+  std::iota(left.begin(), left.end(), std::size_t(0));
+  std::vector<std::array<std::size_t, 3>> ears;
+  while(left.size() > 3)
+  {
+    const std::size_t m = left.size();
+    double fullest = degenerate_face_ratio;
+    std::size_t chosen = m;
+    for(std::size_t i = 0; i < m; ++i)
+    {
+      const std::size_t a = left[(i + m - 1) % m], b = left[i], c = left[(i + 1) % m];
+      const double f = fullness(a, b, c);
+      if(!(f > fullest)) continue;
+      bool empty = true;
+      for(std::size_t j : left)
+        empty = empty && (j == a || j == b || j == c || !(left_of(a, b, j) && left_of(b, c, j) && left_of(c, a, j)));
+      if(empty) { fullest = f; chosen = i; }
+    }
+    if(chosen == m) break;
+    ears.push_back({left[(chosen + m - 1) % m], left[chosen], left[(chosen + 1) % m]});
+    left.erase(left.begin() + std::ptrdiff_t(chosen));
+  }
+  if(left.size() != 3 || !(fullness(left[0], left[1], left[2]) > degenerate_face_ratio))
+    throw_invalid_input("face " + std::to_string(face) + " (" + std::to_string(k) +
+                        " vertices) cannot be cut into triangles of non-zero area facing its normal");
+  ears.push_back({left[0], left[1], left[2]});
+  for(const auto& t : ears) add(t[0], t[1], t[2]);
 }
 
 // The caller's mesh and maps into `in`, after the input checks (in the caller's numbering); with
@@ -1524,9 +1563,9 @@ Quadrangulation_report quadrangulate_components(const Canonical_input& in, const
 ///     field (eq. 16); default: none.\cgalParamNEnd
 ///   \cgalParamNBegin{triangulate_faces} false (the default): a face of more than three vertices
 ///     is `Invalid_input`; true: such faces are cut into triangles on the package's own copy (a
-///     fan from the corner that gives the fullest triangles; a quad: the better diagonal), so that
-///     a quad or polygon mesh can be remeshed; a face with no fan of triangles facing its normal
-///     is still refused. The caller's mesh is read only (the in-place overload replaces it by
+///     fan from the corner that gives the fullest triangles; a quad: the better diagonal; ear
+///     clipping when no fan faces the face's normal), so that a quad or polygon mesh can be
+///     remeshed; a face that gives neither (a bow tie) is still refused. The caller's mesh is read only (the in-place overload replaces it by
 ///     the quads at the end, as always).\cgalParamNEnd
 ///   \cgalParamNBegin{per_chain_subdivision} false (the default): every layout quad gets the d × d
 ///     grid of the paper; true: the quad sides tied through opposite sides and gluing (chains)

@@ -777,8 +777,8 @@ public:
   /// reached by several keeps the one of shortest ascending separatrix; the others are cancelled
   /// with a border minimum of theirs (a cancellation of the doubled surface). Where none can be
   /// (a small hole has one border minimum and one border saddle, whose two descending paths end
-  /// at that minimum), the first face of the ascending separatrix of one of the others becomes a
-  /// maximum of its own, with a new saddle between it and the old one (an anti-cancellation):
+  /// at that minimum), the last face of one ascending separatrix before it meets another's becomes
+  /// a maximum of its own, with a new saddle between it and the old one (an anti-cancellation):
   /// without it, a mesh with many small holes (CGAL's elephant-with-holes, 106 holes of six
   /// edges) had no valid layout at all. Repeated until none is left that can be separated;
   /// returns the number of cancellations and splits.
