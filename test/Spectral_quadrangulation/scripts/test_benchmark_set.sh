@@ -11,20 +11,7 @@ if [ $# -ge 4 ]; then shared=$3 dir=$4; else shared= dir=$3; fi
 mkdir -p "$dir" && cd "$dir" || exit 1
 fail=0 count=0
 check() { if [ "$1" = ok ]; then echo "ok: $2"; else echo "FAILED: $2"; fail=1; fi; }
-# "V F Q E chi closed manifold irregular_interior" of an OFF polygon mesh
-recount() { awk '
-  NR==1 { next }
-  NF>0 && v=="" { v=$1; f=$2; next }
-  seen<v && NF>0 { seen++; next }
-  NF>0 && done<f { done++; if($1==4) q++
-    for(i=2;i<=$1+1;i++) { a=$i; b=(i==$1+1)?$2:$(i+1); k=(a<b)? a" "b : b" "a; use[k]++ }
-  }
-  END {
-    for(k in use) { e++; if(use[k]!=2) open=1; if(use[k]>2) bad=1; split(k, ab, " ");
-                    deg[ab[1]]++; deg[ab[2]]++; if(use[k]==1) { border[ab[1]]=1; border[ab[2]]=1 } }
-    for(x=0;x<v;x++) if(!(x in border) && deg[x]!=4) irr++
-    printf "%d %d %d %d %d %s %s %d\n", v, f, q, e, v-e+f, (open?"false":"true"), (bad?"false":"true"), irr
-  }' "$1"; }
+. "$(dirname "$0")/recount_off.sh"   # recount FILE: "V F Q E chi closed manifold irregular_interior"
 json() { grep -o "\"$2\":{[^}]*}" "$1" | grep -o "\"$3\":[^,}]*" | head -1 | cut -d: -f2; }
 for f in "$cgal/elephant.off" "$cgal/fandisk.off" "$cgal/bunny00.off" "$cgal/refined_elephant.off" \
          ${shared:+"$shared/rocker-arm.off" "$shared/gargoyle.off" "$shared/pegasus.off" "$shared/beetle.off" "$shared/joint.off"}; do

@@ -8,16 +8,7 @@
 # usage: test_cgal_data_sweep.sh TOOL CGAL_MESHES_DIR WORKDIR
 set -u
 self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
-# "V E F manifold" of an OFF polygon mesh (vertices used by a face), and its quads
-counts() { awk '
-  NR==1 { next }
-  NF>0 && v=="" { v=$1; f=$2; next }
-  seen<v && NF>0 { seen++; next }
-  NF>0 && done<f { done++; if($1==4) q++
-    for(i=2;i<=$1+1;i++) { used[$i]=1; a=$i; b=(i==$1+1)?$2:$(i+1); k=(a<b)? a" "b : b" "a; use[k]++ }
-  }
-  END { for(k in use) { e++; if(use[k]>2) bad=1 } for(x in used) n++
-        printf "%d %d %d %s %d\n", n, e, f, (bad?"false":"true"), q }' "$1"; }
+. "$(dirname "$self")/recount_off.sh"   # recount FILE: "V F Q E chi closed manifold irregular_interior"
 if [ "$1" = --one ]; then   # --one TOOL FILE [OPTION]: one run in the current directory
   tool=$2 file=$3; shift 3
   name=$(basename "$file")   # with its extension: sphere.off, sphere.ply and sphere.stl are three
@@ -30,8 +21,8 @@ if [ "$1" = --one ]; then   # --one TOOL FILE [OPTION]: one run in the current d
     exit 0
   fi
   if [ $s != 0 ]; then echo "FAILED $name $*: exit status $s: $(tail -1 "$name.log")" > "$name.result"; exit 0; fi
-  set -- $(counts "$name.out.off")
-  chi=$(($1 - $2 + $3)) manifold=$4 quads=$5 faces=$3
+  set -- $(recount "$name.out.off")
+  faces=$2 quads=$3 chi=$5 manifold=$7
   in_chi=$(grep -o '"input":{[^}]*}' "$name.json" | grep -o '"euler":[-0-9]*' | cut -d: -f2)
   if [ "$quads" = "$faces" ] && [ "$faces" -gt 0 ] && [ "$manifold" = true ] && [ "$chi" = "$in_chi" ]; then
     echo "ok $name: $faces quads, χ $chi"
