@@ -83,6 +83,7 @@ struct Quadrangulation_report
   std::size_t parameterization_folds = 0;     ///< faces left folded after the untangling
   std::size_t unlocated_samples = 0;          ///< grid points no triangle covered
   std::size_t collapsed_quads = 0;            ///< inverted quads removed by a diagonal collapse (collapse_inverted_quads)
+  std::size_t fitted_points = 0;              ///< points moved to where quads and input were farthest apart (fit_quad_soup_to_input)
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
   std::size_t feature_vertices_on_grid_lines = 0; ///< feature vertices the parameterization put on a grid line
   bool constrained = false;                   ///< the constrained eigenproblem was solved
@@ -1225,6 +1226,22 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   R.collapsed_quads = collapse_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
     return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
   });
+  // then the points drawn to where the quads and the input are farthest apart (a tip, a crease or
+  // a pocket the grid cut off or bridged), kept when nearer the input and no more quads inverted
+  {
+    Quad_soup fitted = out;
+    const std::size_t moved = fit_quad_soup_to_input(fitted, used->complex(), G, grid_lines);
+    if(moved > 0)
+    {
+      const double d = (std::max)(largest_vertex_distance(tm, fitted), largest_quad_distance(input, fitted));
+      if(d < distance_now && inverted_quads(fitted) <= inverted_quads(out))
+      {
+        out = std::move(fitted);
+        distance_now = d;
+        R.fitted_points = moved;
+      }
+    }
+  }
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();
@@ -1276,6 +1293,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.parameterization_folds += P.parameterization_folds;
   R.unlocated_samples += P.unlocated_samples;
   R.collapsed_quads += P.collapsed_quads;
+  R.fitted_points += P.fitted_points;
   R.refinements += P.refinements;
   R.feature_edges += P.feature_edges;
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;

@@ -1106,6 +1106,72 @@ BOOST_AUTO_TEST_CASE(relaxation_searches_where_smoothing_cannot)
   for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
 }
 
+BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_ridge)
+{
+  // A ridge z = 1 − |x − π/2| / (π/4) (0 beyond) on the fine grid of the square, and a 7 × 7 quad
+  // grid with its points on it: the ridge runs through the middle of a column of quads, which cut
+  // it off by 0.29 · cos 52°. The fit moves interior points onto the ridge (half an edge away):
+  // the ridge vertices between the second and the second-last row come within a tenth of that,
+  // every point stays on the surface, the border points stay, no quad is inverted
+  const int N = 40, n = 7;
+  Mesh m = planar_grid(N, N, pi, pi);
+  auto ridge = [](double x) { return (std::max)(0., 1. - std::abs(x - pi / 2) / (pi / 4)); };
+  for(auto v : m.vertices()) m.point(v) = Point(m.point(v).x(), m.point(v).y(), ridge(m.point(v).x()));
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  const auto G = SQ::make_layout_geometry(m);
+  SQ::Quad_soup soup;
+  for(int j = 0; j <= n; ++j)
+    for(int i = 0; i <= n; ++i) soup.points.push_back({pi * i / n, pi * j / n, ridge(pi * i / n)});
+  for(int j = 0; j < n; ++j)
+    for(int i = 0; i < n; ++i)
+    {
+      const std::size_t a = std::size_t(j * (n + 1) + i);
+      soup.quads.push_back({a, a + 1, a + n + 2, a + n + 1});
+    }
+  // the largest distance from the ridge's vertices in rows [π/n, π − π/n] to the quads
+  auto ridge_gap = [&](const SQ::Quad_soup& s) {
+    double gap = 0;
+    for(auto v : m.vertices())
+    {
+      const Point& x = m.point(v);
+      if(std::abs(x.x() - pi / 2) > 1e-12 || x.y() < pi / n || x.y() > pi - pi / n) continue;
+      double d = std::numeric_limits<double>::infinity();
+      for(const auto& q : s.quads)
+      {
+        auto P3 = [&](std::size_t i) { return Point(s.points[i][0], s.points[i][1], s.points[i][2]); };
+        d = (std::min)({d, CGAL::squared_distance(x, K::Triangle_3(P3(q[0]), P3(q[1]), P3(q[2]))),
+                        CGAL::squared_distance(x, K::Triangle_3(P3(q[0]), P3(q[2]), P3(q[3])))});
+      }
+      gap = (std::max)(gap, std::sqrt(d));
+    }
+    return gap;
+  };
+  const double before = ridge_gap(soup);
+  BOOST_TEST_REQUIRE(before > 0.15);
+  SQ::Quad_soup fitted = soup;
+  const std::size_t moves = SQ::fit_quad_soup_to_input(fitted, A.complex(), G);
+  BOOST_TEST_MESSAGE("ridge: " << moves << " moves, gap " << before << " → " << ridge_gap(fitted));
+  BOOST_TEST(moves > 0u);
+  BOOST_TEST(ridge_gap(fitted) < 0.1 * before);
+  for(std::size_t i = 0; i < fitted.points.size(); ++i)
+  {
+    BOOST_TEST(std::abs(fitted.points[i][2] - ridge(fitted.points[i][0])) < 1e-9);
+    const int r = int(i) / (n + 1), c = int(i) % (n + 1);
+    if(r == 0 || r == n || c == 0 || c == n) BOOST_TEST((fitted.points[i] == soup.points[i]));
+  }
+  BOOST_TEST(fitted.quads == soup.quads);
+  const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(fitted), m);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(Qm.scaled_jacobian_min > 0);
+  BOOST_TEST(Qm.hausdorff_relative < SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m).hausdorff_relative);
+  // and nothing to do where the quads are on the input: the flat square's own grid
+  SQ::Quad_soup flat = soup;
+  for(auto& p : flat.points) p[2] = 0;
+  const Mesh plane = planar_grid(N, N, pi, pi);
+  const SQ::Quasi_dual_atlas B = square_atlas(plane, 3);
+  BOOST_TEST(SQ::fit_quad_soup_to_input(flat, B.complex(), SQ::make_layout_geometry(plane)) == 0u);
+}
+
 BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
 {
   // A 6 × 6 grid of quads on the square [0, π]² with the interior point i pushed 0.9 steps towards

@@ -942,6 +942,34 @@ inline double quad_scaled_jacobian(const Quad_soup& soup, std::size_t k)
   return worst;
 }
 
+// The points of `soup` lying on an edge of `feature_polylines` (vertex paths over `geometry.point`)
+// that is not in `border_edges`, to rounding: where the parameterization put a grid line on a feature.
+inline std::vector<char> points_on_interior_features(const Quad_soup& soup, const Layout_geometry& geometry,
+                                                     const std::vector<std::vector<std::size_t>>& feature_polylines,
+                                                     const std::set<std::pair<std::size_t, std::size_t>>& border_edges)
+{
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  auto point = [&](std::size_t v) { const auto& x = geometry.point[v]; return K::Point_3(x[0], x[1], x[2]); };
+  std::vector<char> on_feature(soup.points.size(), 0);
+  std::vector<K::Segment_3> features;
+  for(const auto& line : feature_polylines)
+    for(std::size_t i = 0; i + 1 < line.size(); ++i)
+      if(line[i] < geometry.point.size() && line[i + 1] < geometry.point.size() && line[i] != line[i + 1] &&
+         !border_edges.count(std::minmax(line[i], line[i + 1])))
+        features.emplace_back(point(line[i]), point(line[i + 1]));
+  if(features.empty()) return on_feature;
+  const Closest_points<K::Segment_3> feature_tree(features);
+  double length = 0;
+  for(const auto& x : features) length += std::sqrt(x.squared_length());
+  const double tolerance = 1e-9 * length / static_cast<double>(features.size());
+  for(std::size_t i = 0; i < soup.points.size(); ++i)
+  {
+    const K::Point_3 p(soup.points[i][0], soup.points[i][1], soup.points[i][2]);
+    on_feature[i] = feature_tree.squared_distance(p) <= tolerance * tolerance;
+  }
+  return on_feature;
+}
+
 // The number of inverted quads of `soup` (scaled Jacobian ≤ 0).
 inline std::size_t inverted_quads(const Quad_soup& soup)
 {
@@ -1037,27 +1065,7 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   Segment_tree border_tree(border.begin(), border.end());
   if(!border.empty()) border_tree.accelerate_distance_queries();
   // points on interior feature edges (to rounding: the grid line runs along them) stay
-  std::vector<char> on_feature(soup.points.size(), 0);
-  {
-    std::vector<K::Segment_3> features;
-    for(const auto& line : feature_polylines)
-      for(std::size_t i = 0; i + 1 < line.size(); ++i)
-        if(line[i] < geometry.point.size() && line[i + 1] < geometry.point.size() && line[i] != line[i + 1] &&
-           !border_edges.count(std::minmax(line[i], line[i + 1])))
-          features.emplace_back(point(line[i]), point(line[i + 1]));
-    if(!features.empty())
-    {
-      const internal::Closest_points<K::Segment_3> feature_tree(features);
-      double length = 0;
-      for(const auto& x : features) length += std::sqrt(x.squared_length());
-      const double tolerance = 1e-9 * length / static_cast<double>(features.size());
-      for(std::size_t i = 0; i < soup.points.size(); ++i)
-      {
-        const P p(soup.points[i][0], soup.points[i][1], soup.points[i][2]);
-        on_feature[i] = feature_tree.squared_distance(p) <= tolerance * tolerance;
-      }
-    }
-  }
+  const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
   std::vector<std::vector<std::size_t>> quads_at(soup.points.size());
   for(std::size_t k = 0; k < soup.quads.size(); ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
@@ -1506,6 +1514,218 @@ std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex
     removed_total += removed;
   }
   return removed_total;
+}
+
+/// Moves points of `soup` (on the input surface: `geometry.point` over `complex`) towards the
+/// places where the quads and the input are farthest apart, either way: an input vertex farther
+/// than a third of the mean quad edge from the quads draws the quad corner nearest it, a quad whose
+/// samples (its halves' centroids and edge midpoints) are that far from the input draws its corner
+/// nearest the input point closest to its farthest sample. A corner moves at most half its mean
+/// edge, onto the input, or half as far; the move is kept only when the largest distance, either
+/// way, around it (its quads' samples; the input vertices nearest its quads and theirs, to its
+/// quads and theirs) goes down, and its worst quad stays valid and over min(its value, 0.2).
+/// Why: the grid's points lie on the input, but a quad whose corners miss a tip, a crease or a
+/// concave pocket cuts it off or bridges it, by up to a quad edge; the smoothing of
+/// relax_quad_soup() rounds such places further (default call: fandisk 1.76 % → 0.68 % of the
+/// diagonal, rocker-arm 1.29 % → 0.72 %, elephant 1.99 % → 1.74 %). Up to `rounds` rounds, each over the farthest
+/// places first, one move per neighbourhood. Points on the soup's border and on interior edges of
+/// `feature_polylines` stay. The connectivity is untouched. Returns the number of moves.
+inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                                          const std::vector<std::vector<std::size_t>>& feature_polylines = {}, int rounds = 10,
+                                          double min_jacobian = 0.2)
+{
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  typedef K::Point_3 P;
+  typedef K::Vector_3 Vec;
+  typedef K::Triangle_3 Triangle;
+  const std::size_t nq = soup.quads.size(), np = soup.points.size(), nv = geometry.point.size();
+  if(nq == 0 || nv == 0 || complex.number_of_faces() == 0 || rounds <= 0) return 0;
+  auto vertex = [&](std::size_t v) { const auto& x = geometry.point[v]; return P(x[0], x[1], x[2]); };
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  std::vector<Triangle> input;
+  input.reserve(complex.number_of_faces());
+  for(const auto& f : complex.face_vertices) input.emplace_back(vertex(f[0]), vertex(f[1]), vertex(f[2]));
+  const internal::Closest_points<Triangle> input_tree(input);
+  std::vector<std::vector<std::size_t>> quads_at(np);
+  for(std::size_t k = 0; k < nq; ++k)
+    for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
+  // fixed: the soup's border, the points on interior feature edges
+  std::vector<char> fixed(np, 0);
+  {
+    std::map<std::pair<std::size_t, std::size_t>, int> uses;
+    for(const auto& q : soup.quads)
+      for(int a = 0; a < 4; ++a) ++uses[std::minmax(q[a], q[(a + 1) % 4])];
+    for(const auto& [edge, n] : uses)
+      if(n == 1) fixed[edge.first] = fixed[edge.second] = 1;
+    std::set<std::pair<std::size_t, std::size_t>> border_edges;
+    std::map<std::pair<std::size_t, std::size_t>, int> input_uses;
+    for(const auto& f : complex.face_vertices)
+      for(int a = 0; a < 3; ++a) ++input_uses[std::minmax(f[a], f[(a + 1) % 3])];
+    for(const auto& [edge, n] : input_uses)
+      if(n == 1) border_edges.insert(edge);
+    const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
+    for(std::size_t i = 0; i < np; ++i) fixed[i] = fixed[i] || on_feature[i];
+  }
+  // the quads' normals, from the input triangles nearest their corners (as relax_quad_soup())
+  auto normal_at = [&](const P& p) {
+    const Triangle& t = input[input_tree.closest_point_and_index(p).second];
+    const Vec n = CGAL::normal(t[0], t[1], t[2]);
+    const double length = std::sqrt(n.squared_length());
+    return length > 0 ? n / length : n;
+  };
+  std::vector<Vec> point_normal(np);
+  for(std::size_t i = 0; i < np; ++i) point_normal[i] = normal_at(at(i));
+  soup.quad_normal.resize(nq);
+  auto renew_normal = [&](std::size_t k) {
+    const auto& q = soup.quads[k];
+    const Vec sum = point_normal[q[0]] + point_normal[q[1]] + point_normal[q[2]] + point_normal[q[3]];
+    soup.quad_normal[k] = {sum.x(), sum.y(), sum.z()};
+  };
+  for(std::size_t k = 0; k < nq; ++k) renew_normal(k);
+  auto worst_jacobian = [&](std::size_t i) {
+    double worst = 1;
+    for(std::size_t k : quads_at[i]) worst = (std::min)(worst, internal::quad_scaled_jacobian(soup, k));
+    return worst;
+  };
+  auto samples = [&](std::size_t k) {
+    const auto& q = soup.quads[k];
+    return std::array<P, 6>{CGAL::centroid(at(q[0]), at(q[1]), at(q[2])), CGAL::centroid(at(q[0]), at(q[2]), at(q[3])),
+                            CGAL::midpoint(at(q[0]), at(q[1])),           CGAL::midpoint(at(q[1]), at(q[2])),
+                            CGAL::midpoint(at(q[2]), at(q[3])),           CGAL::midpoint(at(q[3]), at(q[0]))};
+  };
+  // squared distance from the input of quad k's farthest sample, and that sample
+  auto quad_distance = [&](std::size_t k, P* farthest = nullptr) {
+    double far = -1;
+    for(const P& x : samples(k))
+    {
+      const double d = input_tree.squared_distance(x);
+      if(d > far) { far = d; if(farthest) *farthest = x; }
+    }
+    return far;
+  };
+  auto to_quad = [&](const P& x, std::size_t k) {
+    const auto& q = soup.quads[k];
+    return (std::min)(CGAL::to_double(CGAL::squared_distance(x, Triangle(at(q[0]), at(q[1]), at(q[2])))),
+                      CGAL::to_double(CGAL::squared_distance(x, Triangle(at(q[0]), at(q[2]), at(q[3])))));
+  };
+  double mean_edge = 0;
+  for(const auto& q : soup.quads)
+    for(int a = 0; a < 4; ++a) mean_edge += std::sqrt(CGAL::squared_distance(at(q[a]), at(q[(a + 1) % 4])));
+  mean_edge /= 4. * static_cast<double>(nq);
+  const double far = CGAL::square(mean_edge / 3);
+  struct Wish { double distance; std::size_t key; P target; };   // key: 2v (input vertex v), 2k + 1 (quad k)
+  std::size_t moves = 0;
+  std::vector<double> quad_far(nq);
+  std::vector<P> quad_farthest(nq);
+  std::vector<char> changed(nq, 1);   // quads with a corner moved since their distance was taken
+  for(int round = 0; round < rounds; ++round)
+  {
+    std::vector<Triangle> halves;
+    halves.reserve(2 * nq);
+    for(const auto& q : soup.quads)
+    {
+      halves.emplace_back(at(q[0]), at(q[1]), at(q[2]));
+      halves.emplace_back(at(q[0]), at(q[2]), at(q[3]));
+    }
+    const internal::Closest_points<Triangle> soup_tree(halves);
+    std::vector<double> vertex_far(nv);
+    std::vector<std::vector<std::size_t>> nearest_to(nq);   // the input vertices nearest each quad
+    std::vector<Wish> wishes;
+    for(std::size_t v = 0; v < nv; ++v)
+    {
+      const auto hit = soup_tree.closest_point_and_index(vertex(v));
+      vertex_far[v] = CGAL::to_double(CGAL::squared_distance(hit.first, vertex(v)));
+      nearest_to[hit.second / 2].push_back(v);
+      if(vertex_far[v] > far) wishes.push_back({vertex_far[v], 2 * v, vertex(v)});
+    }
+    for(std::size_t k = 0; k < nq; ++k)
+    {
+      if(changed[k]) quad_far[k] = quad_distance(k, &quad_farthest[k]);   // else as the last round found it
+      if(quad_far[k] > far) wishes.push_back({quad_far[k], 2 * k + 1, input_tree.closest_point_and_index(quad_farthest[k]).first});
+    }
+    std::fill(changed.begin(), changed.end(), 0);
+    if(wishes.empty()) break;
+    std::sort(wishes.begin(), wishes.end(), [](const Wish& a, const Wish& b) {
+      return a.distance > b.distance || (a.distance == b.distance && a.key < b.key);
+    });
+    std::vector<char> touched(nq, 0);   // quads near a move of this round: their figures are old
+    std::size_t round_moves = 0;
+    for(const Wish& w : wishes)
+    {
+      const std::size_t k0 = w.key % 2 ? w.key / 2 : soup_tree.closest_point_and_index(w.target).second / 2;
+      if(touched[k0]) continue;
+      // the corners of that quad (and, for an input vertex, of the quads around them), nearest first
+      std::vector<std::size_t> corners;
+      for(std::size_t c : soup.quads[k0])
+      {
+        corners.push_back(c);
+        if(w.key % 2 == 0)
+          for(std::size_t k : quads_at[c]) corners.insert(corners.end(), soup.quads[k].begin(), soup.quads[k].end());
+      }
+      std::sort(corners.begin(), corners.end());
+      corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+      std::stable_sort(corners.begin(), corners.end(), [&](std::size_t a, std::size_t b) {
+        return CGAL::squared_distance(at(a), w.target) < CGAL::squared_distance(at(b), w.target);
+      });
+      for(std::size_t c : corners)
+      {
+        if(fixed[c]) continue;
+        bool old_figures = false;
+        for(std::size_t k : quads_at[c]) old_figures = old_figures || touched[k];
+        if(old_figures) continue;
+        // around c: its quads and theirs, and the input vertices nearest them
+        std::vector<std::size_t> around, nearby;
+        for(std::size_t k : quads_at[c])
+          for(std::size_t p : soup.quads[k]) around.insert(around.end(), quads_at[p].begin(), quads_at[p].end());
+        std::sort(around.begin(), around.end());
+        around.erase(std::unique(around.begin(), around.end()), around.end());
+        for(std::size_t k : around) nearby.insert(nearby.end(), nearest_to[k].begin(), nearest_to[k].end());
+        double before = 0, edge = 0;
+        for(std::size_t v : nearby) before = (std::max)(before, vertex_far[v]);
+        for(std::size_t k : quads_at[c]) before = (std::max)(before, quad_far[k]);
+        int edges = 0;
+        for(std::size_t k : quads_at[c])
+          for(int a = 0; a < 4; ++a)
+            if(soup.quads[k][a] == c) edge += std::sqrt(CGAL::squared_distance(at(soup.quads[k][(a + 1) % 4]), at(c))), ++edges;
+        edge /= edges;
+        const double worst_before = worst_jacobian(c);
+        const std::array<double, 3> old = soup.points[c];
+        const Vec old_normal = point_normal[c];
+        const Vec u = w.target - at(c);
+        const double reach = 0.5 * edge, length = std::sqrt(u.squared_length());
+        const P first = length <= reach ? w.target : input_tree.closest_point_and_index(at(c) + (reach / length) * u).first;
+        bool kept = false;
+        for(const P& y : {first, input_tree.closest_point_and_index(CGAL::midpoint(at(c), first)).first})
+        {
+          soup.points[c] = {y.x(), y.y(), y.z()};
+          point_normal[c] = normal_at(y);
+          for(std::size_t k : quads_at[c]) renew_normal(k);
+          const double worst = worst_jacobian(c);
+          kept = worst > 0 && worst >= (std::min)(worst_before, min_jacobian);
+          double after = 0;
+          for(std::size_t k : quads_at[c])
+            if(kept) kept = (after = (std::max)(after, quad_distance(k))) < before;
+          for(std::size_t i = 0; kept && i < nearby.size(); ++i)
+          {
+            double d = std::numeric_limits<double>::infinity();
+            for(std::size_t k : around) d = (std::min)(d, to_quad(vertex(nearby[i]), k));
+            kept = (after = (std::max)(after, d)) < before;
+          }
+          if(kept) break;
+          soup.points[c] = old;
+          point_normal[c] = old_normal;
+          for(std::size_t k : quads_at[c]) renew_normal(k);
+        }
+        if(!kept) continue;
+        for(std::size_t k : quads_at[c]) changed[k] = 1;
+        ++moves, ++round_moves;
+        for(std::size_t k : around) touched[k] = 1;
+        break;
+      }
+    }
+    if(round_moves == 0) break;
+  }
+  return moves;
 }
 
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
