@@ -1106,56 +1106,68 @@ BOOST_AUTO_TEST_CASE(relaxation_searches_where_smoothing_cannot)
   for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
 }
 
-BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_ridge)
+BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_peak)
 {
-  // A ridge z = 1 − |x − π/2| / (π/4) (0 beyond) on the fine grid of the square, and a 7 × 7 quad
-  // grid with its points on it: the ridge runs through the middle of a column of quads, which cut
-  // it off by 0.29 · cos 52°. The fit moves interior points onto the ridge (half an edge away):
-  // the ridge vertices between the second and the second-last row come within a tenth of that,
-  // every point stays on the surface, the border points stay, no quad is inverted
-  const int N = 40, n = 7;
+  // A cone z = 1 − r / (π/4) (0 beyond) round the centre of the square's fine grid, and a 7 × 7
+  // quad grid with its points on the grid's vertices: the peak is at the centre of a quad, whose
+  // corners (0.32 from it, z = 0.6) cut it off by 0.4. The fit moves corners towards the peak (half
+  // an edge at most a move) until the input lies within a third of the mean quad edge (0.5) from
+  // the quads; every point is
+  // still on the input, the border points stay, no quad is inverted; where the quads lie on the
+  // input (the flat square) nothing moves
+  const int N = 42, n = 7;
   Mesh m = planar_grid(N, N, pi, pi);
-  auto ridge = [](double x) { return (std::max)(0., 1. - std::abs(x - pi / 2) / (pi / 4)); };
-  for(auto v : m.vertices()) m.point(v) = Point(m.point(v).x(), m.point(v).y(), ridge(m.point(v).x()));
+  auto cone = [](double x, double y) { return (std::max)(0., 1. - std::hypot(x - pi / 2, y - pi / 2) / (pi / 4)); };
+  for(auto v : m.vertices()) m.point(v) = Point(m.point(v).x(), m.point(v).y(), cone(m.point(v).x(), m.point(v).y()));
   const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
   const auto G = SQ::make_layout_geometry(m);
   SQ::Quad_soup soup;
   for(int j = 0; j <= n; ++j)
-    for(int i = 0; i <= n; ++i) soup.points.push_back({pi * i / n, pi * j / n, ridge(pi * i / n)});
+    for(int i = 0; i <= n; ++i)
+    {
+      const Point& p = m.point(Vertex(std::size_t(j * (N / n) * (N + 1) + i * (N / n))));   // the grid vertex there
+      soup.points.push_back({p.x(), p.y(), p.z()});
+    }
   for(int j = 0; j < n; ++j)
     for(int i = 0; i < n; ++i)
     {
       const std::size_t a = std::size_t(j * (n + 1) + i);
       soup.quads.push_back({a, a + 1, a + n + 2, a + n + 1});
     }
-  // the largest distance from the ridge's vertices in rows [π/n, π − π/n] to the quads
-  auto ridge_gap = [&](const SQ::Quad_soup& s) {
-    double gap = 0;
+  std::vector<K::Triangle_3> input;
+  for(auto f : m.faces())
+  {
+    const auto h = m.halfedge(f);
+    input.emplace_back(m.point(m.source(h)), m.point(m.target(h)), m.point(m.target(m.next(h))));
+  }
+  // the largest distance from the input's vertices to the quads
+  auto gap = [&](const SQ::Quad_soup& s) {
+    double far = 0;
+    auto at = [&](std::size_t i) { return Point(s.points[i][0], s.points[i][1], s.points[i][2]); };
     for(auto v : m.vertices())
     {
-      const Point& x = m.point(v);
-      if(std::abs(x.x() - pi / 2) > 1e-12 || x.y() < pi / n || x.y() > pi - pi / n) continue;
       double d = std::numeric_limits<double>::infinity();
       for(const auto& q : s.quads)
-      {
-        auto P3 = [&](std::size_t i) { return Point(s.points[i][0], s.points[i][1], s.points[i][2]); };
-        d = (std::min)({d, CGAL::squared_distance(x, K::Triangle_3(P3(q[0]), P3(q[1]), P3(q[2]))),
-                        CGAL::squared_distance(x, K::Triangle_3(P3(q[0]), P3(q[2]), P3(q[3])))});
-      }
-      gap = (std::max)(gap, std::sqrt(d));
+        d = (std::min)({d, CGAL::squared_distance(m.point(v), K::Triangle_3(at(q[0]), at(q[1]), at(q[2]))),
+                        CGAL::squared_distance(m.point(v), K::Triangle_3(at(q[0]), at(q[2]), at(q[3])))});
+      far = (std::max)(far, std::sqrt(d));
     }
-    return gap;
+    return far;
   };
-  const double before = ridge_gap(soup);
-  BOOST_TEST_REQUIRE(before > 0.15);
+  const double before = gap(soup);
+  BOOST_TEST_REQUIRE(before > 0.35);
   SQ::Quad_soup fitted = soup;
   const std::size_t moves = SQ::fit_quad_soup_to_input(fitted, A.complex(), G);
-  BOOST_TEST_MESSAGE("ridge: " << moves << " moves, gap " << before << " → " << ridge_gap(fitted));
+  const double after = gap(fitted);
+  BOOST_TEST_MESSAGE("peak: " << moves << " moves, input to quads " << before << " → " << after);
   BOOST_TEST(moves > 0u);
-  BOOST_TEST(ridge_gap(fitted) < 0.1 * before);
+  BOOST_TEST(after < 0.3 * before);
   for(std::size_t i = 0; i < fitted.points.size(); ++i)
   {
-    BOOST_TEST(std::abs(fitted.points[i][2] - ridge(fitted.points[i][0])) < 1e-9);
+    const Point p(fitted.points[i][0], fitted.points[i][1], fitted.points[i][2]);
+    double d = std::numeric_limits<double>::infinity();
+    for(const auto& t : input) d = (std::min)(d, CGAL::squared_distance(p, t));
+    BOOST_TEST(d < 1e-20);
     const int r = int(i) / (n + 1), c = int(i) % (n + 1);
     if(r == 0 || r == n || c == 0 || c == n) BOOST_TEST((fitted.points[i] == soup.points[i]));
   }
@@ -1164,7 +1176,6 @@ BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_ridge)
   BOOST_TEST(Qm.inverted_quads == 0u);
   BOOST_TEST(Qm.scaled_jacobian_min > 0);
   BOOST_TEST(Qm.hausdorff_relative < SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m).hausdorff_relative);
-  // and nothing to do where the quads are on the input: the flat square's own grid
   SQ::Quad_soup flat = soup;
   for(auto& p : flat.points) p[2] = 0;
   const Mesh plane = planar_grid(N, N, pi, pi);
@@ -1913,15 +1924,24 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     {
       BOOST_TEST(R.thin_part_extrema > 0u);
       BOOST_TEST(Qm.inverted_quads <= 2u, Qm.inverted_quads);   // 6 before the collapses
-      BOOST_TEST(R.vertex_distance < 0.04);
-      BOOST_TEST(Qm.hausdorff_relative < 0.04);
+      BOOST_TEST(R.vertex_distance < 0.02);
+      BOOST_TEST(Qm.hausdorff_relative < 0.02);   // 2.7 % before the fit to the input
     }
     // knot1: its nodes of valence six and more left long edges cutting under the tube (2.9 %)
     // until the relaxation repaired stretched quads too
+    // (and within issue 6's 1 % since the fit to the input: 1.25 % before it)
     if(std::string(name) == "knot1")
     {
       BOOST_TEST(Qm.inverted_quads == 0u);
-      BOOST_TEST(Qm.hausdorff_relative < 0.02);
+      BOOST_TEST(Qm.hausdorff_relative < 0.01);
+      BOOST_TEST(R.fitted_points > 0u);
+    }
+    // fandisk: its sharp edges and corners, cut off by quads across them, drawn back by the fit
+    // (1.76 % before it)
+    if(std::string(name) == "fandisk")
+    {
+      BOOST_TEST(Qm.inverted_quads == 0u);
+      BOOST_TEST(Qm.hausdorff_relative < 0.01);
     }
     // mech-holes-shark's first layout leaves one quad in a hundred inverted (its parameterization
     // folds at a node of valence 7 on a hole's rim), 1.44 % off: the next candidates are tried for
@@ -2181,8 +2201,8 @@ BOOST_AUTO_TEST_CASE(shared_data)
 {
   // the default call on meshes with and without border from ../shared/data: pure quads, a
   // manifold closed iff the input is, χ kept, about as many faces as input vertices, the border
-  // on the input's border, and near the input (3 % here: issue 6's 1 % is not met yet on face
-  // and flatmesh, see the README's status)
+  // on the input's border, and near the input (3 % here: issue 6's 1 % is not met yet on
+  // flatmesh, see the README's status)
   const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
   BOOST_TEST_REQUIRE(dir != nullptr);
   for(const char* name : {"face.off", "flatmesh.off", "dome.off", "torus.off", "rocker-arm.off"})
@@ -2200,6 +2220,9 @@ BOOST_AUTO_TEST_CASE(shared_data)
     BOOST_TEST(Qm.euler_characteristic == chi, name);
     BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
     BOOST_TEST(Qm.hausdorff_relative < 0.03, name);
+    // issue 6's 1 % on all but flatmesh (its holes of a few edges are bridged by quads) since the fit
+    // to the input (rocker-arm was 1.29 % before it)
+    if(std::string(name) != "flatmesh.off") BOOST_TEST(Qm.hausdorff_relative < 0.01, name);
     // under one inverted quad in 1000 (issue 6 asks for none; flatmesh had 5 of 1931 and dome
     // 9 of 5052 before the border nodes of one quad were removed)
     BOOST_TEST(1000 * Qm.inverted_quads < Qm.quads, name << ": " << Qm.inverted_quads << " inverted");

@@ -1589,9 +1589,10 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   };
   auto samples = [&](std::size_t k) {
     const auto& q = soup.quads[k];
-    return std::array<P, 6>{CGAL::centroid(at(q[0]), at(q[1]), at(q[2])), CGAL::centroid(at(q[0]), at(q[2]), at(q[3])),
+    return std::array<P, 7>{CGAL::centroid(at(q[0]), at(q[1]), at(q[2])), CGAL::centroid(at(q[0]), at(q[2]), at(q[3])),
                             CGAL::midpoint(at(q[0]), at(q[1])),           CGAL::midpoint(at(q[1]), at(q[2])),
-                            CGAL::midpoint(at(q[2]), at(q[3])),           CGAL::midpoint(at(q[3]), at(q[0]))};
+                            CGAL::midpoint(at(q[2]), at(q[3])),           CGAL::midpoint(at(q[3]), at(q[0])),
+                            CGAL::midpoint(at(q[0]), at(q[2]))};
   };
   // squared distance from the input of quad k's farthest sample, and that sample
   auto quad_distance = [&](std::size_t k, P* farthest = nullptr) {
