@@ -37,6 +37,10 @@
 #include <set>
 #include <vector>
 
+#ifdef CGAL_LINKED_WITH_TBB
+#include <tbb/parallel_for.h>
+#endif
+
 namespace CGAL {
 namespace Spectral_quadrangulation {
 
@@ -1552,19 +1556,23 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   // fixed: the soup's border, the points on interior feature edges
   std::vector<char> fixed(np, 0);
   {
-    std::map<std::pair<std::size_t, std::size_t>, int> uses;
+    std::vector<std::pair<std::size_t, std::size_t>> edges;   // each quad edge once per quad
+    edges.reserve(4 * nq);
     for(const auto& q : soup.quads)
-      for(int a = 0; a < 4; ++a) ++uses[std::minmax(q[a], q[(a + 1) % 4])];
-    for(const auto& [edge, n] : uses)
-      if(n == 1) fixed[edge.first] = fixed[edge.second] = 1;
-    std::set<std::pair<std::size_t, std::size_t>> border_edges;
-    std::map<std::pair<std::size_t, std::size_t>, int> input_uses;
-    for(const auto& f : complex.face_vertices)
-      for(int a = 0; a < 3; ++a) ++input_uses[std::minmax(f[a], f[(a + 1) % 3])];
-    for(const auto& [edge, n] : input_uses)
-      if(n == 1) border_edges.insert(edge);
-    const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
-    for(std::size_t i = 0; i < np; ++i) fixed[i] = fixed[i] || on_feature[i];
+      for(int a = 0; a < 4; ++a) edges.push_back(std::minmax(q[a], q[(a + 1) % 4]));
+    std::sort(edges.begin(), edges.end());
+    for(std::size_t i = 0; i < edges.size(); ++i)
+      if((i == 0 || edges[i - 1] != edges[i]) && (i + 1 == edges.size() || edges[i + 1] != edges[i]))
+        fixed[edges[i].first] = fixed[edges[i].second] = 1;   // used by one quad: on the border
+    if(!feature_polylines.empty())
+    {
+      std::set<std::pair<std::size_t, std::size_t>> border_edges;
+      for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
+        if(complex.edge_faces[e][1] == internal::no_cell)
+          border_edges.insert(std::minmax(complex.edge_vertices[e][0], complex.edge_vertices[e][1]));
+      const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
+      for(std::size_t i = 0; i < np; ++i) fixed[i] = fixed[i] || on_feature[i];
+    }
   }
   // the quads' normals, from the input triangles nearest their corners (as relax_quad_soup())
   auto normal_at = [&](const P& p) {
@@ -1574,7 +1582,12 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
     return length > 0 ? n / length : n;
   };
   std::vector<Vec> point_normal(np);
-  for(std::size_t i = 0; i < np; ++i) point_normal[i] = normal_at(at(i));
+  auto normal_of_point = [&](std::size_t i) { point_normal[i] = normal_at(at(i)); };
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::parallel_for(std::size_t(0), np, normal_of_point);
+#else
+  for(std::size_t i = 0; i < np; ++i) normal_of_point(i);
+#endif
   soup.quad_normal.resize(nq);
   auto renew_normal = [&](std::size_t k) {
     const auto& q = soup.quads[k];
@@ -1618,7 +1631,13 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   std::size_t moves = 0;
   std::vector<double> quad_far(nq);
   std::vector<P> quad_farthest(nq);
-  std::vector<char> changed(nq, 1);   // quads with a corner moved since their distance was taken
+  std::vector<char> changed(nq, 1);   // quads with a corner moved since their distances were taken
+  std::vector<double> vertex_far(nv);  // squared distance of each input vertex to the quads
+  std::vector<std::size_t> nearest(nv);   // and the quad nearest it
+  // a place no move improved is not tried again until a quad around it moves (on bunny00 the last
+  // rounds retried 144 places each for five moves): the round of the failure and the quads looked at
+  std::vector<int> moved_in(nq, -1);
+  std::map<std::size_t, std::pair<int, std::vector<std::size_t>>> failed;
   for(int round = 0; round < rounds; ++round)
   {
     std::vector<Triangle> halves;
@@ -1628,22 +1647,54 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
       halves.emplace_back(at(q[0]), at(q[1]), at(q[2]));
       halves.emplace_back(at(q[0]), at(q[2]), at(q[3]));
     }
-    const internal::Closest_points<Triangle> soup_tree(halves);
-    std::vector<double> vertex_far(nv);
+    // (after the first round, only the input vertices nearest a moved quad search it all)
+    const internal::Closest_points<Triangle> soup_tree(halves, round == 0);
+    // the quads moved in the last round, alone: a vertex whose nearest quad did not move is only
+    // searched among them (it is as far as before unless one of them came nearer)
+    std::vector<Triangle> moved_halves;
+    std::vector<std::size_t> moved_quads;
+    if(round > 0)
+      for(std::size_t k = 0; k < nq; ++k)
+        if(changed[k])
+        {
+          moved_halves.push_back(halves[2 * k]);
+          moved_halves.push_back(halves[2 * k + 1]);
+          moved_quads.push_back(k);
+        }
+    const internal::Closest_points<Triangle> moved_tree(moved_halves);
     std::vector<std::vector<std::size_t>> nearest_to(nq);   // the input vertices nearest each quad
     std::vector<Wish> wishes;
-    for(std::size_t v = 0; v < nv; ++v)
-    {
+    // the searches one by one in parallel (the trees are read only), the lists in order after
+    auto search_vertex = [&](std::size_t v) {
+      if(round > 0 && !changed[nearest[v]])
+      {
+        if(moved_tree.empty()) return;
+        const auto hit = moved_tree.closest_point_and_index(vertex(v));
+        const double d = CGAL::to_double(CGAL::squared_distance(hit.first, vertex(v)));
+        if(d < vertex_far[v]) vertex_far[v] = d, nearest[v] = moved_quads[hit.second / 2];
+        return;
+      }
       const auto hit = soup_tree.closest_point_and_index(vertex(v));
       vertex_far[v] = CGAL::to_double(CGAL::squared_distance(hit.first, vertex(v)));
-      nearest_to[hit.second / 2].push_back(v);
+      nearest[v] = hit.second / 2;
+    };
+    auto search_quad = [&](std::size_t k) {
+      if(changed[k]) quad_far[k] = quad_distance(k, &quad_farthest[k]);   // else as the last round found it
+    };
+#ifdef CGAL_LINKED_WITH_TBB
+    tbb::parallel_for(std::size_t(0), nv, search_vertex);
+    tbb::parallel_for(std::size_t(0), nq, search_quad);
+#else
+    for(std::size_t v = 0; v < nv; ++v) search_vertex(v);
+    for(std::size_t k = 0; k < nq; ++k) search_quad(k);
+#endif
+    for(std::size_t v = 0; v < nv; ++v)
+    {
+      nearest_to[nearest[v]].push_back(v);
       if(vertex_far[v] > far) wishes.push_back({vertex_far[v], 2 * v, vertex(v)});
     }
     for(std::size_t k = 0; k < nq; ++k)
-    {
-      if(changed[k]) quad_far[k] = quad_distance(k, &quad_farthest[k]);   // else as the last round found it
       if(quad_far[k] > far) wishes.push_back({quad_far[k], 2 * k + 1, input_tree.closest_point_and_index(quad_farthest[k]).first});
-    }
     std::fill(changed.begin(), changed.end(), 0);
     if(wishes.empty()) break;
     std::sort(wishes.begin(), wishes.end(), [](const Wish& a, const Wish& b) {
@@ -1653,8 +1704,18 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
     std::size_t round_moves = 0;
     for(const Wish& w : wishes)
     {
+      const auto failure = failed.find(w.key);
+      if(failure != failed.end())
+      {
+        bool moved_since = false;
+        for(std::size_t k : failure->second.second) moved_since = moved_since || moved_in[k] >= failure->second.first;
+        if(!moved_since) continue;
+        failed.erase(failure);
+      }
       const std::size_t k0 = w.key % 2 ? w.key / 2 : soup_tree.closest_point_and_index(w.target).second / 2;
       if(touched[k0]) continue;
+      std::vector<std::size_t> looked_at{k0};
+      bool final = true;   // no corner skipped for figures made old by a move of this round
       // the corners of that quad (and, for an input vertex, of the quads around them), nearest first
       std::vector<std::size_t> corners;
       for(std::size_t c : soup.quads[k0])
@@ -1673,17 +1734,18 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
         if(fixed[c]) continue;
         bool old_figures = false;
         for(std::size_t k : quads_at[c]) old_figures = old_figures || touched[k];
-        if(old_figures) continue;
-        // around c: its quads and theirs, and the input vertices nearest them
+        if(old_figures) { final = false; continue; }
+        // around c: its quads and theirs, and the input vertices nearest them (once a move passes
+        // the cheaper tests)
         std::vector<std::size_t> around, nearby;
         for(std::size_t k : quads_at[c])
           for(std::size_t p : soup.quads[k]) around.insert(around.end(), quads_at[p].begin(), quads_at[p].end());
         std::sort(around.begin(), around.end());
         around.erase(std::unique(around.begin(), around.end()), around.end());
-        for(std::size_t k : around) nearby.insert(nearby.end(), nearest_to[k].begin(), nearest_to[k].end());
+        looked_at.insert(looked_at.end(), around.begin(), around.end());
         double before = 0, edge = 0;
-        for(std::size_t v : nearby) before = (std::max)(before, vertex_far[v]);
         for(std::size_t k : quads_at[c]) before = (std::max)(before, quad_far[k]);
+        bool vertices_read = false;
         int edges = 0;
         for(std::size_t k : quads_at[c])
           for(int a = 0; a < 4; ++a)
@@ -1703,6 +1765,12 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
           for(std::size_t k : quads_at[c]) renew_normal(k);
           const double worst = worst_jacobian(c);
           kept = worst > 0 && worst >= (std::min)(worst_before, min_jacobian);
+          if(kept && !vertices_read)
+          {
+            for(std::size_t k : around) nearby.insert(nearby.end(), nearest_to[k].begin(), nearest_to[k].end());
+            for(std::size_t v : nearby) before = (std::max)(before, vertex_far[v]);
+            vertices_read = true;
+          }
           double after = 0;
           for(std::size_t k : quads_at[c])
             if(kept) kept = (after = (std::max)(after, quad_distance(k))) < before;
@@ -1718,10 +1786,17 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
           for(std::size_t k : quads_at[c]) renew_normal(k);
         }
         if(!kept) continue;
-        for(std::size_t k : quads_at[c]) changed[k] = 1;
+        for(std::size_t k : quads_at[c]) changed[k] = 1, moved_in[k] = round;
         ++moves, ++round_moves;
         for(std::size_t k : around) touched[k] = 1;
+        final = false;   // moved
         break;
+      }
+      if(final)
+      {
+        std::sort(looked_at.begin(), looked_at.end());
+        looked_at.erase(std::unique(looked_at.begin(), looked_at.end()), looked_at.end());
+        failed[w.key] = {round, std::move(looked_at)};
       }
     }
     if(round_moves == 0) break;

@@ -41,8 +41,9 @@ class Closest_points
   typedef CGAL::AABB_tree<CGAL::AABB_traits<D, Primitive>> Tree;
 
 public:
-  /// Builds the tree at once, so that it can be searched from several threads.
-  explicit Closest_points(const std::vector<Object>& objects)
+  /// Builds the tree at once, so that it can be searched from several threads; without
+  /// `accelerate`, no search structure for the first guesses (cheaper for a few searches).
+  explicit Closest_points(const std::vector<Object>& objects, bool accelerate = true)
   {
     const CGAL::Cartesian_converter<K, D> to;
     converted_.reserve(objects.size());
@@ -50,7 +51,7 @@ public:
     if(converted_.empty()) return;
     tree_.insert(converted_.begin(), converted_.end());
     tree_.build();
-    tree_.accelerate_distance_queries();
+    if(accelerate) tree_.accelerate_distance_queries();
   }
   Closest_points(const Closest_points&) = delete;
   Closest_points& operator=(const Closest_points&) = delete;
