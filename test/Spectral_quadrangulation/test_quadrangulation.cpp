@@ -1953,7 +1953,7 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
       BOOST_TEST(R.alternatives_tried >= 1u);
       BOOST_TEST(R.collapsed_quads > 0u);
       BOOST_TEST(Qm.inverted_quads * 250 < Qm.quads, Qm.inverted_quads << " of " << Qm.quads);
-      BOOST_TEST(Qm.hausdorff_relative < 0.013);
+      BOOST_TEST(Qm.hausdorff_relative < 0.01);   // 1.07 % before the fit moved border points too
     }
     // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next
     // candidates are taken through the chain and the nearest kept

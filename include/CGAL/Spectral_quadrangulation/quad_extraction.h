@@ -1527,13 +1527,14 @@ std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex
 /// nearest the input point closest to its farthest sample. A corner moves at most half its mean
 /// edge, onto the input, or half as far; the move is kept only when the largest distance, either
 /// way, around it (its quads' samples; the input vertices nearest its quads and theirs, to its
-/// quads and theirs) goes down, and its worst quad stays valid and over min(its value, 0.2).
+/// quads and theirs) goes down, and its worst quad stays valid and over min(its value, 0.2); a point
+/// on the soup's border slides along the input border instead, the border's corners (turns over
+/// 30°) stay.
 /// Why: the grid's points lie on the input, but a quad whose corners miss a tip, a crease or a
 /// concave pocket cuts it off or bridges it, by up to a quad edge; the smoothing of
 /// relax_quad_soup() rounds such places further (default call: fandisk 1.76 % → 0.68 % of the
 /// diagonal, rocker-arm 1.29 % → 0.72 %, elephant 1.99 % → 1.74 %). Up to `rounds` rounds, each over the farthest
-/// places first, one move per neighbourhood. Points on the soup's border and on interior edges of
-/// `feature_polylines` stay. The connectivity is untouched. Returns the number of moves.
+/// places first, one move per neighbourhood. Points on interior edges of `feature_polylines` stay. The connectivity is untouched. Returns the number of moves.
 inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                                           const std::vector<std::vector<std::size_t>>& feature_polylines = {}, int rounds = 10,
                                           double min_jacobian = 0.2)
@@ -1555,6 +1556,13 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
   // fixed: the soup's border, the points on interior feature edges
   std::vector<char> fixed(np, 0);
+  std::vector<std::vector<std::size_t>> along(np);   // a border point's neighbours on the border
+  std::vector<char> corner(np, 0);   // where the border turns by over 30°
+  std::vector<K::Segment_3> input_border;
+  for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
+    if(complex.edge_faces[e][1] == internal::no_cell)
+      input_border.emplace_back(vertex(complex.edge_vertices[e][0]), vertex(complex.edge_vertices[e][1]));
+  const internal::Closest_points<K::Segment_3> border_tree(input_border);
   {
     std::vector<std::pair<std::size_t, std::size_t>> edges;   // each quad edge once per quad
     edges.reserve(4 * nq);
@@ -1563,7 +1571,16 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
     std::sort(edges.begin(), edges.end());
     for(std::size_t i = 0; i < edges.size(); ++i)
       if((i == 0 || edges[i - 1] != edges[i]) && (i + 1 == edges.size() || edges[i + 1] != edges[i]))
-        fixed[edges[i].first] = fixed[edges[i].second] = 1;   // used by one quad: on the border
+        along[edges[i].first].push_back(edges[i].second), along[edges[i].second].push_back(edges[i].first);
+    // a border point slides along the input border; the border's corners (turns over 30°) stay
+    for(std::size_t i = 0; i < np; ++i)
+    {
+      if(along[i].empty()) continue;
+      if(along[i].size() != 2 || border_tree.empty()) { fixed[i] = 1; continue; }   // not a manifold border
+      const Vec a = at(along[i][0]) - at(i), b = at(along[i][1]) - at(i);
+      const double ab = std::sqrt(a.squared_length() * b.squared_length());
+      corner[i] = !(ab > 0) || a * b > -std::cos(CGAL_PI / 6) * ab;
+    }
     if(!feature_polylines.empty())
     {
       std::set<std::pair<std::size_t, std::size_t>> border_edges;
@@ -1732,6 +1749,9 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
       for(std::size_t c : corners)
       {
         if(fixed[c]) continue;
+        // a corner of the border only onto an input border vertex within its reach (a corner
+        // of the input the layout's corner missed)
+        if(corner[c] && !(w.key % 2 == 0 && border_tree.squared_distance(w.target) == 0)) continue;
         bool old_figures = false;
         for(std::size_t k : quads_at[c]) old_figures = old_figures || touched[k];
         if(old_figures) { final = false; continue; }
@@ -1756,9 +1776,15 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
         const Vec old_normal = point_normal[c];
         const Vec u = w.target - at(c);
         const double reach = 0.5 * edge, length = std::sqrt(u.squared_length());
-        const P first = length <= reach ? w.target : input_tree.closest_point_and_index(at(c) + (reach / length) * u).first;
+        const bool slides = !along[c].empty();
+        auto onto = [&](const P& y) { return slides ? border_tree.closest_point_and_index(y).first : input_tree.closest_point_and_index(y).first; };
+        const P step = length <= reach ? w.target : at(c) + (reach / length) * u;
+        if(corner[c] && length > edge) continue;   // (a whole edge: the corners are few)
+        const P first = corner[c] || (length <= reach && !slides) ? w.target : onto(step);
+        // a border point: not onto another border loop across a slot
+        if(slides && CGAL::squared_distance(first, step) > 0.25 * CGAL::squared_distance(step, at(c))) continue;
         bool kept = false;
-        for(const P& y : {first, input_tree.closest_point_and_index(CGAL::midpoint(at(c), first)).first})
+        for(const P& y : {first, onto(CGAL::midpoint(at(c), first))})
         {
           soup.points[c] = {y.x(), y.y(), y.z()};
           point_normal[c] = normal_at(y);
