@@ -1528,13 +1528,15 @@ std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex
 /// edge, onto the input, or half as far; the move is kept only when the largest distance, either
 /// way, around it (its quads' samples; the input vertices nearest its quads and theirs, to its
 /// quads and theirs) goes down, and its worst quad stays valid and over min(its value, 0.2); a point
-/// on the soup's border slides along the input border instead, the border's corners (turns over
-/// 30°) stay.
+/// on the soup's border slides along the input border instead, and a corner of the soup's border
+/// (a turn over 30°) moves only onto an input border vertex within an edge of it.
 /// Why: the grid's points lie on the input, but a quad whose corners miss a tip, a crease or a
 /// concave pocket cuts it off or bridges it, by up to a quad edge; the smoothing of
-/// relax_quad_soup() rounds such places further (default call: fandisk 1.76 % → 0.68 % of the
-/// diagonal, rocker-arm 1.29 % → 0.72 %, elephant 1.99 % → 1.74 %). Up to `rounds` rounds, each over the farthest
-/// places first, one move per neighbourhood. Points on interior edges of `feature_polylines` stay. The connectivity is untouched. Returns the number of moves.
+/// relax_quad_soup() rounds such places further (default call: fandisk 1.76 % → 0.72 % of the
+/// diagonal, rocker-arm 1.29 % → 0.71 %, elephant 1.99 % → 1.68 %, mech-holes-shark 1.16 % →
+/// 0.83 %). Up to `rounds` rounds, each over the farthest
+/// places first, one move per neighbourhood. Points on interior edges of `feature_polylines` stay.
+/// The connectivity is untouched. Returns the number of moves.
 inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                                           const std::vector<std::vector<std::size_t>>& feature_polylines = {}, int rounds = 10,
                                           double min_jacobian = 0.2)
@@ -1554,7 +1556,7 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   std::vector<std::vector<std::size_t>> quads_at(np);
   for(std::size_t k = 0; k < nq; ++k)
     for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
-  // fixed: the soup's border, the points on interior feature edges
+  // fixed: the points on interior feature edges (and on a border that is not a manifold's)
   std::vector<char> fixed(np, 0);
   std::vector<std::vector<std::size_t>> along(np);   // a border point's neighbours on the border
   std::vector<char> corner(np, 0);   // where the border turns by over 30°
@@ -1782,9 +1784,11 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
         if(corner[c] && length > edge) continue;   // (a whole edge: the corners are few)
         const P first = corner[c] || (length <= reach && !slides) ? w.target : onto(step);
         // a border point: not onto another border loop across a slot
-        if(slides && CGAL::squared_distance(first, step) > 0.25 * CGAL::squared_distance(step, at(c))) continue;
+        if(slides && !corner[c] && CGAL::squared_distance(first, step) > 0.25 * CGAL::squared_distance(step, at(c))) continue;
         bool kept = false;
-        for(const P& y : {first, onto(CGAL::midpoint(at(c), first))})
+        std::vector<P> targets{first};   // a corner onto the input's vertex only
+        if(!corner[c]) targets.push_back(onto(CGAL::midpoint(at(c), first)));
+        for(const P& y : targets)
         {
           soup.points[c] = {y.x(), y.y(), y.z()};
           point_normal[c] = normal_at(y);
