@@ -1523,7 +1523,7 @@ std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex
 /// Moves points of `soup` (on the input surface: `geometry.point` over `complex`) towards the
 /// places where the quads and the input are farthest apart, either way: an input vertex farther
 /// than a third of the mean quad edge from the quads draws the quad corner nearest it, a quad whose
-/// samples (its halves' centroids and edge midpoints) are that far from the input draws its corner
+/// samples (its halves' centroids, edge midpoints and 0–2 diagonal's midpoint) are that far from the input draws its corner
 /// nearest the input point closest to its farthest sample. A corner moves at most half its mean
 /// edge, onto the input, or half as far; the move is kept only when the largest distance, either
 /// way, around it (its quads' samples; the input vertices nearest its quads and theirs, to its
