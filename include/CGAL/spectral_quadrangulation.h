@@ -37,6 +37,8 @@
 #include <CGAL/Polygon_mesh_processing/bbox.h>
 #include <CGAL/Polygon_mesh_processing/connected_components.h>
 #include <CGAL/Polygon_mesh_processing/measure.h>
+#include <CGAL/Orthogonal_k_neighbor_search.h>
+#include <CGAL/Search_traits_3.h>
 #include <CGAL/Surface_mesh.h>
 #ifdef CGAL_LINKED_WITH_TBB
 #include <tbb/parallel_for.h>
@@ -51,6 +53,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <initializer_list>
 #include <numeric>
 #include <map>
 #include <cmath>
@@ -679,11 +682,77 @@ inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad
   return distance;
 }
 
-// The largest distance of a vertex of `tm` to the quads of `soup` (each cut along a diagonal).
+// The largest of distance(k) over k < bound.size(), bound[k] ≥ distance(k): searched in
+// decreasing bound, in blocks (in parallel with TBB), until no bound left is over the largest
+// found. The same maximum as searching every k, from a few searches: most quads and vertices
+// are much nearer than the farthest place.
+template <class Distance>
+double largest_within_bounds(const std::vector<double>& bound, const Distance& distance)
+{
+  std::vector<std::size_t> order(bound.size());
+  std::iota(order.begin(), order.end(), std::size_t(0));
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return bound[a] > bound[b] || (bound[a] == bound[b] && a < b); });
+  double far = 0;
+  const std::size_t block = 256;
+  std::vector<double> found(block);
+  for(std::size_t s = 0; s < order.size() && bound[order[s]] > far; s += block)
+  {
+    const std::size_t n = (std::min)(block, order.size() - s);
+    const double so_far = far;
+    auto search = [&](std::size_t i) { found[i] = bound[order[s + i]] > so_far ? distance(order[s + i]) : 0.; };
+#ifdef CGAL_LINKED_WITH_TBB
+    tbb::parallel_for(std::size_t(0), n, search);
+#else
+    for(std::size_t i = 0; i < n; ++i) search(i);
+#endif
+    for(std::size_t i = 0; i < n; ++i) far = (std::max)(far, found[i]);
+  }
+  return far;
+}
+
+// An upper bound from a distance d computed in floating point: the skipped searches cannot be
+// the farthest by a rounding, so the maximum is that of the full search to the last bit.
+inline double padded_bound(double d) { return d * (1 + 1e-9) + std::numeric_limits<double>::min(); }
+
+// The largest distance of a vertex of `tm` to the quads of `soup` (each cut along a diagonal);
+// a vertex is no farther from them than from their nearest corner (a k-d tree search), so only
+// the vertices that far are searched against the quads.
 inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup& soup)
 {
-  const std::vector<double> distance = vertex_distances(tm, soup);
-  return distance.empty() ? 0. : *std::max_element(distance.begin(), distance.end());
+  typedef Canonical_kernel::Point_3 P;
+  if(num_vertices(tm) == 0) return 0.;
+  if(soup.quads.empty()) return std::numeric_limits<double>::infinity();
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  std::vector<P> input, corners;
+  for(auto v : vertices(tm)) input.push_back(tm.point(v));
+  std::vector<char> used(soup.points.size(), 0);
+  for(const auto& q : soup.quads)
+    for(std::size_t v : q) used[v] = 1;
+  for(std::size_t i = 0; i < soup.points.size(); ++i)
+    if(used[i]) corners.push_back(at(i));
+  typedef CGAL::Search_traits_3<Canonical_kernel> Traits;
+  typedef CGAL::Orthogonal_k_neighbor_search<Traits> Search;
+  Search::Tree corner_tree(corners.begin(), corners.end());
+  corner_tree.build();
+  std::vector<double> bound(input.size());
+  auto nearest_corner = [&](std::size_t i) {
+    const Search search(corner_tree, input[i], 1);
+    bound[i] = padded_bound(std::sqrt(CGAL::to_double(search.begin()->second)));
+  };
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::parallel_for(std::size_t(0), input.size(), nearest_corner);
+#else
+  for(std::size_t i = 0; i < input.size(); ++i) nearest_corner(i);
+#endif
+  std::vector<Canonical_kernel::Triangle_3> triangles;
+  triangles.reserve(2 * soup.quads.size());
+  for(const auto& q : soup.quads)
+  {
+    triangles.emplace_back(at(q[0]), at(q[1]), at(q[2]));
+    triangles.emplace_back(at(q[0]), at(q[2]), at(q[3]));
+  }
+  const Closest_points<Canonical_kernel::Triangle_3> tree(triangles, false);
+  return largest_within_bounds(bound, [&](std::size_t i) { return std::sqrt(CGAL::to_double(tree.squared_distance(input[i]))); });
 }
 
 // The input's triangles, copied out for a tree that every layout trial searches (a tree over the
@@ -710,21 +779,36 @@ inline double largest_quad_distance(const Input_triangles& tree, const Quad_soup
   typedef Canonical_kernel::Point_3 P;
   if(soup.quads.empty()) return 0.;
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  double far = 0;
+  // a sample is no farther from the input than a corner of its quad plus that corner's distance
+  std::vector<double> corner(soup.points.size(), 0.);
+  auto corner_distance = [&](std::size_t i) { corner[i] = std::sqrt(CGAL::to_double(tree.squared_distance(at(i)))); };
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::parallel_for(std::size_t(0), soup.points.size(), corner_distance);
+#else
+  for(std::size_t i = 0; i < soup.points.size(); ++i) corner_distance(i);
+#endif
+  std::vector<P> samples;
+  std::vector<double> bound;
+  auto add = [&](const P& x, std::initializer_list<std::size_t> from) {
+    double b = std::numeric_limits<double>::infinity();
+    for(std::size_t c : from) b = (std::min)(b, std::sqrt(CGAL::to_double(CGAL::squared_distance(x, at(c)))) + corner[c]);
+    samples.push_back(x);
+    bound.push_back(padded_bound(b));
+  };
   std::vector<std::pair<std::size_t, std::size_t>> edges;
   edges.reserve(4 * soup.quads.size());
   for(const auto& q : soup.quads)
   {
     // points of the quad's surface as measured (cut along the diagonal 0–2): the centroid of four
     // corners off a plane is on neither half
-    far = (std::max)({far, CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2])))),
-                      CGAL::to_double(tree.squared_distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))))});
+    add(CGAL::centroid(at(q[0]), at(q[1]), at(q[2])), {q[0], q[1], q[2]});
+    add(CGAL::centroid(at(q[0]), at(q[2]), at(q[3])), {q[0], q[2], q[3]});
     for(int a = 0; a < 4; ++a) edges.push_back(std::minmax(q[a], q[(a + 1) % 4]));
   }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());   // an inner edge once, not twice
-  for(const auto& [a, b] : edges) far = (std::max)(far, CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(a), at(b)))));
-  return std::sqrt(far);
+  for(const auto& [a, b] : edges) add(CGAL::midpoint(at(a), at(b)), {a, b});
+  return largest_within_bounds(bound, [&](std::size_t k) { return std::sqrt(CGAL::to_double(tree.squared_distance(samples[k]))); });
 }
 
 // The vertices within `radius` (along mesh edges) of a vertex farther than `far` from the quads:
