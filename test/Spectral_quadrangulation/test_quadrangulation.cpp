@@ -885,9 +885,12 @@ SQ::Quasi_dual_atlas square_atlas(const Mesh& m, int d)
 BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
 {
   // the stress set at the sizes the pipeline asks for (a few hundred saddles, d = 3) instead of
-  // the coarse layouts above: no quad inverted, every corner's scaled Jacobian positive, and half
-  // the layouts or more within 1 % of the diagonal (the rest reach about 2 %, not investigated:
-  // their layouts have nodes of valence 7–9)
+  // the coarse layouts above, through the pipeline's last steps (collapse_and_relax,
+  // fit_quad_soup_to_input): no quad inverted, every corner's scaled Jacobian positive, eight
+  // layouts of ten or more within 1 % of the diagonal and none over 1.5 % (measured: 1.00 % and
+  // 1.03 % for the two over, 0.44–2.02 % before the fit; on the sphere of trial 8 the far place is
+  // a needle, two quads eight edges long from a node of valence 7 between grids of regular
+  // quads: a layout's patch squeezed, which no move of the points opens)
   std::mt19937 rng(5);
   std::vector<double> distances;
   for(int trial = 0; trial < 10; ++trial)
@@ -904,6 +907,13 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
     const auto S = SQ::compute_seamless_parameterization(A, G);
     SQ::Quad_soup soup = SQ::extract_quad_soup(A, S, G);
     SQ::relax_quad_soup(soup, A.complex(), G, 3);
+    auto distance_of = [&](const SQ::Quad_soup& s) { return SQ::compute_quad_mesh_quality_with_reference(quads_of(s), m).hausdorff_relative; };
+    double distance = distance_of(soup);
+    SQ::collapse_and_relax(soup, A.complex(), G, {}, distance, distance_of);
+    SQ::Quad_soup fitted = soup;
+    if(SQ::fit_quad_soup_to_input(fitted, A.complex(), G) > 0 && distance_of(fitted) < distance &&
+       SQ::internal::inverted_quads(fitted) <= SQ::internal::inverted_quads(soup))
+      soup = std::move(fitted);   // (kept as the pipeline keeps it)
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m);
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.closed);
@@ -914,7 +924,9 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
   }
   std::sort(distances.begin(), distances.end());
   BOOST_TEST_MESSAGE("fine random fields: Hausdorff from " << distances.front() << " to " << distances.back());
-  BOOST_TEST(distances[distances.size() / 2 - 1] < 0.01);
+  BOOST_TEST_REQUIRE(distances.size() == 10u);
+  BOOST_TEST(distances[7] < 0.01);
+  BOOST_TEST(distances.back() < 0.015);
 }
 
 BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)
