@@ -11,9 +11,10 @@
 // The paper's iteration (eq. 14–15) is inverse iteration on (A, D) (ALGORITHMS.md §3.2):
 // f_{k+1} ∝ A⁻¹ D f_k (D-normalised, same sign as f_k), stopped when ‖√D (f_{k+1} − f_k)‖ < 1e−7;
 // here as block inverse iteration (a few vectors and a Rayleigh–Ritz step: the same fixed point,
-// without the stall of close values). When it has not converged after 20 iterations, Spectra's
-// shift-invert Lanczos on (A, D) takes over from the last iterate, through the same factorization
-// (rocker-arm: 61 iterations → 20 + 3 restarts). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
+// without the stall of close values). When it has not converged after 3 iterations, Spectra's
+// shift-invert Lanczos on (A, D) takes over from the last iterate, through the same factorization,
+// and one more step checks the paper's rule on its result (rocker-arm: 61 iterations → 3 + 2
+// restarts + 1). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
 // A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
 // drops dependent rows by its pseudo-inverse.
 //
@@ -91,9 +92,13 @@ struct Constrained_eigenproblem_options
   /// μ₁/μ_{b+1}.
   std::size_t block_size = 4;
   /// Block iterations after which, still not converged, the Lanczos variant takes over: Spectra's
-  /// shift-invert Lanczos on (A, D) at 0 through the same factorization, from the last iterate
-  /// (rocker-arm: 61 block iterations, 244 solves); 0: never.
-  std::size_t lanczos_after = 20;
+  /// shift-invert Lanczos on (A, D) at 0 through the same factorization, from the last iterate,
+  /// its result then checked by one more step under the paper's rule; 0: never. On real meshes
+  /// the block iteration gains about a factor 2 a step (rocker-arm: 61 block iterations, 244
+  /// solves) and the Lanczos variant ends in one or two restarts from wherever it starts: after
+  /// 3 steps the constrained solve takes 0.37 s on rocker-arm, 1.75 s on pegasus, against 0.51 s
+  /// and 2.25 s after 20.
+  std::size_t lanczos_after = 3;
 };
 
 /// The result: the field and what it costs in each energy (FEM normalisation).
@@ -369,7 +374,7 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
   // the Lanczos variant: the b smallest values of (A, D) by Spectra's shift-invert Lanczos at 0
   // through the same factorization, from the last iterate; false if it does not converge
   auto lanczos = [&]() {
-    const Eigen::Index nev = (std::min)(b, n - 1), ncv = (std::min)(n, (std::max)(2 * nev + 1, nev + 20));
+    const Eigen::Index nev = (std::min)(b, n - 1), ncv = (std::min)(n, (std::max)(2 * nev + 1, nev + 12));   // (nev + 20: a fifth slower, the same restarts)
     if(nev < 1 || ncv <= nev) return false;
     typedef Constrained_inverse<decltype(solver), decltype(project)> Op;
     Op op(solver, project, n);
@@ -437,8 +442,18 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
     // converging slowly: the Lanczos variant (on failure the block iteration goes on)
     if(o.lanczos_after > 0 && R.iterations == o.lanczos_after && R.iterations < o.max_iterations && lanczos())
     {
-      R.converged = R.lanczos = true;
-      break;
+      // the paper's rule on its result: one more inverse-iteration step (if the step moves it,
+      // the block iteration goes on from there)
+      ++R.iterations;
+      Eigen::VectorXd z = solver.solve(D.cwiseProduct(f));
+      project(z);
+      if(!z.allFinite()) throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
+      z = normalized_like_f(z);
+      const double step = (z - f).cwiseProduct(sqrtD).norm();
+      f = z;
+      if(b == 1) X.col(0) = f;
+      R.lanczos = true;
+      if(step < o.tolerance) { R.converged = true; break; }
     }
   }
   if(!R.converged) R.iterations = o.max_iterations;
