@@ -663,6 +663,30 @@ inline std::size_t irregular_nodes(const Quasi_dual_atlas& atlas)
   return n;
 }
 
+// Whether more than one thread may run at once (layout trials, distance searches).
+inline bool parallel_trials()
+{
+#ifdef CGAL_LINKED_WITH_TBB
+  return tbb::this_task_arena::max_concurrency() > 1;
+#else
+  return false;
+#endif
+}
+
+// f(0) … f(n − 1), at once with TBB; each writes only its own slot.
+template <class F>
+void run_all(std::size_t n, const F& f)
+{
+#ifdef CGAL_LINKED_WITH_TBB
+  if(n > 1 && parallel_trials())
+  {
+    tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) { f(k); });
+    return;
+  }
+#endif
+  for(std::size_t k = 0; k < n; ++k) f(k);
+}
+
 inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad_soup& soup)
 {
   typedef Canonical_kernel::Point_3 P;
@@ -700,11 +724,7 @@ double largest_within_bounds(const std::vector<double>& bound, const Distance& d
     const std::size_t n = (std::min)(block, order.size() - s);
     const double so_far = far;
     auto search = [&](std::size_t i) { found[i] = bound[order[s + i]] > so_far ? distance(order[s + i]) : 0.; };
-#ifdef CGAL_LINKED_WITH_TBB
-    tbb::parallel_for(std::size_t(0), n, search);
-#else
-    for(std::size_t i = 0; i < n; ++i) search(i);
-#endif
+    run_all(n, search);
     for(std::size_t i = 0; i < n; ++i) far = (std::max)(far, found[i]);
   }
   return far;
@@ -739,11 +759,7 @@ inline double largest_vertex_distance(const Canonical_mesh& tm, const Quad_soup&
     const Search search(corner_tree, input[i], 1);
     bound[i] = padded_bound(std::sqrt(CGAL::to_double(search.begin()->second)));
   };
-#ifdef CGAL_LINKED_WITH_TBB
-  tbb::parallel_for(std::size_t(0), input.size(), nearest_corner);
-#else
-  for(std::size_t i = 0; i < input.size(); ++i) nearest_corner(i);
-#endif
+  run_all(input.size(), nearest_corner);
   std::vector<Canonical_kernel::Triangle_3> triangles;
   triangles.reserve(2 * soup.quads.size());
   for(const auto& q : soup.quads)
@@ -782,11 +798,7 @@ inline double largest_quad_distance(const Input_triangles& tree, const Quad_soup
   // a sample is no farther from the input than a corner of its quad plus that corner's distance
   std::vector<double> corner(soup.points.size(), 0.);
   auto corner_distance = [&](std::size_t i) { corner[i] = std::sqrt(CGAL::to_double(tree.squared_distance(at(i)))); };
-#ifdef CGAL_LINKED_WITH_TBB
-  tbb::parallel_for(std::size_t(0), soup.points.size(), corner_distance);
-#else
-  for(std::size_t i = 0; i < soup.points.size(); ++i) corner_distance(i);
-#endif
+  run_all(soup.points.size(), corner_distance);
   std::vector<P> samples;
   std::vector<double> bound;
   auto add = [&](const P& x, std::initializer_list<std::size_t> from) {
@@ -900,30 +912,6 @@ struct Candidate_layout
   std::optional<Quasi_dual_atlas> atlas;
   std::optional<Layout_trial> trial;
 };
-
-// Whether more than one thread may run layout trials at once.
-inline bool parallel_trials()
-{
-#ifdef CGAL_LINKED_WITH_TBB
-  return tbb::this_task_arena::max_concurrency() > 1;
-#else
-  return false;
-#endif
-}
-
-// f(0) … f(n − 1), at once with TBB; each writes only its own slot.
-template <class F>
-void run_all(std::size_t n, const F& f)
-{
-#ifdef CGAL_LINKED_WITH_TBB
-  if(n > 1 && parallel_trials())
-  {
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) { f(k); });
-    return;
-  }
-#endif
-  for(std::size_t k = 0; k < n; ++k) f(k);
-}
 
 // One connected component, its quads into `soup`; `share` of the requested number of faces or
 // patches goes to it.
