@@ -53,6 +53,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -141,39 +142,63 @@ struct Penalty_rows
 // Which orientation rows: the paper's c_uv, or for a stripe field λ c_v² (along u) or λ c_u².
 enum class Orientation_rows { hessian, along_u, along_v };
 
+// Row i of the rotated c_uv and c_v (the identities of rotate_frames(), for one row at the
+// angle psi) as (column, value) pairs, columns ascending.
+inline std::pair<std::vector<std::pair<Eigen::Index, double>>, std::vector<std::pair<Eigen::Index, double>>>
+rotated_row(const Taylor_operators& T, Eigen::Index i, double psi)
+{
+  typedef Taylor_operators::Matrix M;
+  const double c = std::cos(psi), s = std::sin(psi), cs = c * s, c2 = c * c - s * s;
+  std::map<Eigen::Index, std::array<double, 5>> at;   // uu, uv, vv, u, v
+  auto read = [&](const M& Q, int slot) {
+    for(M::InnerIterator it(Q, i); it; ++it) at[it.col()][static_cast<std::size_t>(slot)] = it.value();
+  };
+  read(T.Q_uu, 0), read(T.Q_uv, 1), read(T.Q_vv, 2), read(T.Q_u, 3), read(T.Q_v, 4);
+  std::pair<std::vector<std::pair<Eigen::Index, double>>, std::vector<std::pair<Eigen::Index, double>>> r;
+  for(const auto& [col, x] : at)
+  {
+    r.first.emplace_back(col, cs * (x[2] - x[0]) + c2 * x[1]);
+    r.second.emplace_back(col, -s * x[3] + c * x[4]);
+  }
+  return r;
+}
+
 inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, const Constrained_eigenproblem_options& o,
                                  Orientation_rows rows = Orientation_rows::hessian)
 {
   const Eigen::Index n = static_cast<Eigen::Index>(ops.number_of_vertices());
+  const Taylor_operators& T = ops.taylor;
   Penalty_rows P;
-  // orientation: c_uv in the frames of the direction field, rotated by frame_rotation
+  // orientation: c_uv in the frames of the direction field, rotated by frame_rotation (one angle
+  // for all: only the operator the rows use is rotated)
   Eigen::VectorXd s = ops.D.cwiseSqrt();
   if(o.orientation_weights.size() != 0) s = s.cwiseProduct(o.orientation_weights.cwiseMax(0.).cwiseSqrt());
-  const Taylor_operators T_orient = rotate_frames(ops.taylor, o.frame_rotation);
-  if(rows == Orientation_rows::hessian) P.orient = scale_rows(s, T_orient.Q_uv);
-  else P.orient = scale_rows(std::sqrt(lambda) * s, rows == Orientation_rows::along_u ? T_orient.Q_v : T_orient.Q_u);   // in Hessian units
-  // alignment: c_ûv̂ and c_v̂ in the frame of the feature line at each feature vertex
-  Eigen::VectorXd psi = Eigen::VectorXd::Zero(n), w = Eigen::VectorXd::Zero(n);
-  for(std::size_t k = 0; k < o.alignment.size(); ++k)
+  const double c = std::cos(o.frame_rotation), sn = std::sin(o.frame_rotation);
+  if(rows == Orientation_rows::hessian)
+    P.orient = scale_rows(s, Taylor_operators::Matrix((c * sn) * (T.Q_vv - T.Q_uu) + (c * c - sn * sn) * T.Q_uv));
+  else if(rows == Orientation_rows::along_u)   // λ c_v², in Hessian units
+    P.orient = scale_rows(std::sqrt(lambda) * s, Taylor_operators::Matrix(-sn * T.Q_u + c * T.Q_v));
+  else
+    P.orient = scale_rows(std::sqrt(lambda) * s, Taylor_operators::Matrix(c * T.Q_u + sn * T.Q_v));
+  // alignment: c_ûv̂ and c_v̂ in the frame of the feature line at each feature vertex (the rows of
+  // the feature vertices alone rotated)
+  Eigen::SparseMatrix<double, Eigen::RowMajor> align(2 * n, n);
+  std::vector<Eigen::Triplet<double>> entries;
+  // a vertex listed more than once (where feature lines meet) takes its last angle and weight,
+  // and its rows once per listing
+  std::map<std::size_t, std::size_t> last;
+  for(std::size_t k = 0; k < o.alignment.size(); ++k) last[o.alignment.vertices[k]] = k;
+  for(std::size_t k0 = 0; k0 < o.alignment.size(); ++k0)
   {
+    const std::size_t k = last[o.alignment.vertices[k0]];
     const Eigen::Index i = static_cast<Eigen::Index>(o.alignment.vertices[k]);
-    psi[i] = o.alignment.tangent_angle[k] - ops.frame_angle[i];
     // a line integral over a strip one patch wide: the length element times the quasi-dual
     // edge length π√2/√λ (the paper's D_i would make the term vanish like h under refinement)
     const double element = o.alignment.weight.empty() ? std::sqrt(ops.area[i]) : o.alignment.weight[k];
-    w[i] = element * CGAL_PI * std::sqrt(2. / lambda);
-  }
-  const Taylor_operators T_align = rotate_frames(ops.taylor, psi);
-  const Eigen::VectorXd sw = w.cwiseSqrt();
-  Eigen::SparseMatrix<double, Eigen::RowMajor> align(2 * n, n);
-  std::vector<Eigen::Triplet<double>> entries;
-  for(std::size_t k = 0; k < o.alignment.size(); ++k)
-  {
-    const Eigen::Index i = static_cast<Eigen::Index>(o.alignment.vertices[k]);
-    for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(T_align.Q_uv, i); it; ++it)
-      entries.emplace_back(2 * i, it.col(), sw[i] * it.value());
-    for(Eigen::SparseMatrix<double, Eigen::RowMajor>::InnerIterator it(T_align.Q_v, i); it; ++it)
-      entries.emplace_back(2 * i + 1, it.col(), sw[i] * std::sqrt(lambda) * it.value());   // c_v̂ in Hessian units
+    const double sw = std::sqrt(element * CGAL_PI * std::sqrt(2. / lambda));
+    const auto row = rotated_row(T, i, o.alignment.tangent_angle[k] - ops.frame_angle[i]);
+    for(const auto& [col, value] : row.first) entries.emplace_back(2 * i, col, sw * value);
+    for(const auto& [col, value] : row.second) entries.emplace_back(2 * i + 1, col, sw * std::sqrt(lambda) * value);   // c_v̂ in Hessian units
   }
   align.setFromTriplets(entries.begin(), entries.end());
   P.align = align;
