@@ -32,6 +32,7 @@
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
+#include <CGAL/Spectral_quadrangulation/internal/run_all.h>
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/bbox.h>
@@ -40,10 +41,6 @@
 #include <CGAL/Orthogonal_k_neighbor_search.h>
 #include <CGAL/Search_traits_3.h>
 #include <CGAL/Surface_mesh.h>
-#ifdef CGAL_LINKED_WITH_TBB
-#include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
-#endif
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/property_map.h>
 
@@ -661,30 +658,6 @@ inline std::size_t irregular_nodes(const Quasi_dual_atlas& atlas)
   std::size_t n = 0;
   for(std::size_t i = 0; i < atlas.number_of_nodes(); ++i) n += atlas.node_valence(i) != (atlas.node(i).on_border ? 2 : 4);
   return n;
-}
-
-// Whether more than one thread may run at once (layout trials, distance searches).
-inline bool parallel_trials()
-{
-#ifdef CGAL_LINKED_WITH_TBB
-  return tbb::this_task_arena::max_concurrency() > 1;
-#else
-  return false;
-#endif
-}
-
-// f(0) … f(n − 1), at once with TBB; each writes only its own slot.
-template <class F>
-void run_all(std::size_t n, const F& f)
-{
-#ifdef CGAL_LINKED_WITH_TBB
-  if(n > 1 && parallel_trials())
-  {
-    tbb::parallel_for(std::size_t(0), n, [&](std::size_t k) { f(k); });
-    return;
-  }
-#endif
-  for(std::size_t k = 0; k < n; ++k) f(k);
 }
 
 inline std::vector<double> vertex_distances(const Canonical_mesh& tm, const Quad_soup& soup)

@@ -20,14 +20,11 @@
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
 #include <CGAL/Spectral_quadrangulation/feature_lines.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
+#include <CGAL/Spectral_quadrangulation/internal/run_all.h>
 
 #include <CGAL/number_type_config.h>
 
 #include <Eigen/Core>
-
-#ifdef CGAL_LINKED_WITH_TBB
-#include <tbb/parallel_for.h>
-#endif
 
 #include <algorithm>
 #include <chrono>
@@ -351,11 +348,7 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
         kept_candidate = c;
       }
     };
-#ifdef CGAL_LINKED_WITH_TBB
-    tbb::parallel_for(std::size_t(0), band.size(), score);
-#else
-    for(std::size_t c = 0; c < band.size(); ++c) score(c);
-#endif
+    internal::run_all(band.size(), score);
     std::vector<std::size_t> order;
     for(std::size_t c = 0; c < band.size(); ++c)
       if(placed[c]) order.push_back(c);

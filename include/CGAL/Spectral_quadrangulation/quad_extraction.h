@@ -13,6 +13,7 @@
 #include <CGAL/Spectral_quadrangulation/Quad_layout.h>
 #include <CGAL/Spectral_quadrangulation/exceptions.h>
 #include <CGAL/Spectral_quadrangulation/internal/Closest_points.h>
+#include <CGAL/Spectral_quadrangulation/internal/run_all.h>
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 
@@ -36,10 +37,6 @@
 #include <map>
 #include <set>
 #include <vector>
-
-#ifdef CGAL_LINKED_WITH_TBB
-#include <tbb/parallel_for.h>
-#endif
 
 namespace CGAL {
 namespace Spectral_quadrangulation {
@@ -1561,9 +1558,13 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   std::vector<std::vector<std::size_t>> along(np);   // a border point's neighbours on the border
   std::vector<char> corner(np, 0);   // where the border turns by over 30°
   std::vector<K::Segment_3> input_border;
+  std::set<std::pair<std::size_t, std::size_t>> border_edges;
   for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
     if(complex.edge_faces[e][1] == internal::no_cell)
+    {
       input_border.emplace_back(vertex(complex.edge_vertices[e][0]), vertex(complex.edge_vertices[e][1]));
+      border_edges.insert(std::minmax(complex.edge_vertices[e][0], complex.edge_vertices[e][1]));
+    }
   const internal::Closest_points<K::Segment_3> border_tree(input_border);
   {
     std::vector<std::pair<std::size_t, std::size_t>> edges;   // each quad edge once per quad
@@ -1585,10 +1586,6 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
     }
     if(!feature_polylines.empty())
     {
-      std::set<std::pair<std::size_t, std::size_t>> border_edges;
-      for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
-        if(complex.edge_faces[e][1] == internal::no_cell)
-          border_edges.insert(std::minmax(complex.edge_vertices[e][0], complex.edge_vertices[e][1]));
       const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
       for(std::size_t i = 0; i < np; ++i) fixed[i] = fixed[i] || on_feature[i];
     }
@@ -1602,11 +1599,7 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   };
   std::vector<Vec> point_normal(np);
   auto normal_of_point = [&](std::size_t i) { point_normal[i] = normal_at(at(i)); };
-#ifdef CGAL_LINKED_WITH_TBB
-  tbb::parallel_for(std::size_t(0), np, normal_of_point);
-#else
-  for(std::size_t i = 0; i < np; ++i) normal_of_point(i);
-#endif
+  internal::run_all(np, normal_of_point);
   soup.quad_normal.resize(nq);
   auto renew_normal = [&](std::size_t k) {
     const auto& q = soup.quads[k];
@@ -1700,13 +1693,8 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
     auto search_quad = [&](std::size_t k) {
       if(changed[k]) quad_far[k] = quad_distance(k, &quad_farthest[k]);   // else as the last round found it
     };
-#ifdef CGAL_LINKED_WITH_TBB
-    tbb::parallel_for(std::size_t(0), nv, search_vertex);
-    tbb::parallel_for(std::size_t(0), nq, search_quad);
-#else
-    for(std::size_t v = 0; v < nv; ++v) search_vertex(v);
-    for(std::size_t k = 0; k < nq; ++k) search_quad(k);
-#endif
+    internal::run_all(nv, search_vertex);
+    internal::run_all(nq, search_quad);
     for(std::size_t v = 0; v < nv; ++v)
     {
       nearest_to[nearest[v]].push_back(v);

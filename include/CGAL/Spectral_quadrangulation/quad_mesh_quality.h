@@ -11,6 +11,7 @@
 
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 #include <CGAL/Spectral_quadrangulation/internal/Closest_points.h>
+#include <CGAL/Spectral_quadrangulation/internal/run_all.h>
 #include <CGAL/Spectral_quadrangulation/internal/check_input.h>
 
 #include <CGAL/AABB_face_graph_triangle_primitive.h>
@@ -33,10 +34,6 @@
 #include <map>
 #include <utility>
 #include <vector>
-
-#ifdef CGAL_LINKED_WITH_TBB
-#include <tbb/parallel_for.h>
-#endif
 
 namespace CGAL {
 namespace Spectral_quadrangulation {
@@ -160,11 +157,7 @@ inline std::pair<double, double> one_sided_distance(const Distance_mesh& from, c
   const Closest_points<Distance_kernel::Triangle_3> tree(triangles);
   std::vector<double> d(samples.size());
   auto measure = [&](std::size_t i) { d[i] = std::sqrt(tree.squared_distance(samples[i])); };
-#ifdef CGAL_LINKED_WITH_TBB
-  tbb::parallel_for(std::size_t(0), samples.size(), measure);
-#else
-  for(std::size_t i = 0; i < samples.size(); ++i) measure(i);
-#endif
+  run_all(samples.size(), measure);
   double max_d = 0, sum = 0;
   for(double x : d)
   {
