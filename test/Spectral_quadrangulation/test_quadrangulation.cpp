@@ -598,6 +598,49 @@ BOOST_AUTO_TEST_CASE(merged_node_clusters)
   }
 }
 
+// The smallest distance between consecutive points of the soup's border loops.
+double shortest_border_edge(const SQ::Quad_soup& soup)
+{
+  std::map<std::pair<std::size_t, std::size_t>, int> uses;
+  for(const auto& q : soup.quads)
+    for(int a = 0; a < 4; ++a) ++uses[std::minmax(q[a], q[(a + 1) % 4])];
+  double shortest = std::numeric_limits<double>::infinity();
+  for(const auto& [e, n] : uses)
+    if(n == 1)
+    {
+      const auto &x = soup.points[e.first], &y = soup.points[e.second];
+      shortest = (std::min)(shortest, std::hypot(x[0] - y[0], x[1] - y[1], x[2] - y[2]));
+    }
+  return shortest;
+}
+
+BOOST_AUTO_TEST_CASE(border_nodes_beyond_a_convex_corner_keep_their_points_apart)
+{
+  // two layout nodes of a 2 × 2 grid lie beyond the unit square's corner (1, 1), where the
+  // closest point of the border is the corner itself for both; the grid point between them went
+  // there too (beetle: two nodes and two points at one corner of a hole, three border edges of
+  // length 0). The nodes keep their order along the border, no two points meet.
+  const Mesh square = planar_grid(8, 8);
+  const auto C = complex_of(square);
+  const SQ::Layout_geometry G = SQ::make_layout_geometry(square);
+  SQ::Quad_soup soup;
+  for(int j = 0; j < 3; ++j)
+    for(int i = 0; i < 3; ++i) soup.points.push_back({0.5 * i, 0.5 * j, 0.});
+  soup.points[5] = {1.1, 1.03, 0.};   // the right side's middle point, a node
+  soup.points[8] = {1.08, 1.08, 0.};  // the corner point
+  soup.points[7] = {1.03, 1.1, 0.};   // the top side's middle point, a node
+  auto id = [](int i, int j) { return std::size_t(3 * j + i); };
+  for(int j = 0; j < 2; ++j)
+    for(int i = 0; i < 2; ++i) soup.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  soup.node_point = {id(0, 0), id(2, 0), id(2, 1), id(1, 2), id(0, 2)};
+  SQ::internal::place_border_points(soup, C, G);
+  for(const auto& x : soup.points) BOOST_TEST(std::max({x[0], x[1]}) <= 1. + 1e-12);   // on the square
+  BOOST_TEST(shortest_border_edge(soup) > 0.1, shortest_border_edge(soup));
+  // and the relaxation's slides along the border keep them apart too
+  SQ::relax_quad_soup(soup, C, G, 3);
+  BOOST_TEST(shortest_border_edge(soup) > 0.05, shortest_border_edge(soup));
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(atlas)

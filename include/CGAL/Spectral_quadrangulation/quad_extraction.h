@@ -412,6 +412,31 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
         if(arc_gap(L, c, t) < nearest) { nearest = arc_gap(L, c, t); place[i].t = c; }
       S.points[ring[i]] = point_at(L, place[i].t);
     }
+    // nodes that land on one place (points beyond a convex corner of the input border all have
+    // its vertex as closest point) would squeeze the points between them into it: beetle had
+    // two nodes and the two points between them at one corner, three border edges of length 0.
+    // Such a node is no anchor: it is spread with the points between its neighbours.
+    if(anchors.size() > 1)
+    {
+      std::vector<std::size_t> kept{anchors[0]};
+      for(std::size_t a = 1; a <= anchors.size(); ++a)
+      {
+        const std::size_t i0 = kept.back(), i1 = anchors[a % anchors.size()];
+        if(a == anchors.size() && kept.size() == 1) break;   // the first node is kept anyway
+        const std::size_t between = (i1 + R - i0) % R;   // edges from i0 to i1 along the ring
+        const bool same_loop = place[i0].loop == place[i1].loop;
+        const Loop& L = loops[place[i0].loop];
+        const bool squeezed =
+          same_loop && arc_gap(L, place[i0].t, place[i1].t) < 0.05 * double(between) * L.length / double(R);
+        if(a == anchors.size())
+        {
+          if(squeezed) kept.pop_back();   // the last kept node squeezed against the first
+        }
+        else if(!squeezed)
+          kept.push_back(i1);
+      }
+      anchors.swap(kept);
+    }
     for(std::size_t a = 0; a < anchors.size(); ++a)
     {
       const std::size_t i0 = anchors[a], i1 = anchors[(a + 1) % anchors.size()];
@@ -1170,10 +1195,15 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
         const std::array<double, 3> old = soup.points[i];
         double best = before;
         std::array<double, 3> chosen = old;
+        // a tenth of the mean border edge at least from either neighbour: beyond a convex corner
+        // of the input border every point's closest is the corner, and a slide there put two
+        // points 1e-7 apart, a quad of no area (beetle: four border edges)
+        const double gap = 0.05 * (std::sqrt(u.squared_length()) + std::sqrt(v.squared_length()));
         auto consider = [&](const P& y) {
           const P x = border_tree.closest_point(y);
           // not onto another border loop across a slot
           if((x - y).squared_length() > 0.25 * (y - p).squared_length()) return;
+          if((x - a).squared_length() < gap * gap || (x - b).squared_length() < gap * gap) return;
           soup.points[i] = {x.x(), x.y(), x.z()};
           const double w = worst_jacobian(i);
           if(w > best) { best = w; chosen = soup.points[i]; }

@@ -8,7 +8,7 @@
 # usage: test_cgal_data_sweep.sh TOOL CGAL_MESHES_DIR WORKDIR
 set -u
 self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
-. "$(dirname "$self")/recount_off.sh"   # recount FILE: "V F Q E chi closed manifold irregular_interior"
+. "$(dirname "$self")/recount_off.sh"   # recount FILE: "V F Q E chi closed manifold irregular_interior short"
 if [ "$1" = --one ]; then   # --one TOOL FILE [OPTION]: one run in the current directory
   tool=$2 file=$3; shift 3
   name=$(basename "$file")   # with its extension: sphere.off, sphere.ply and sphere.stl are three
