@@ -641,6 +641,54 @@ BOOST_AUTO_TEST_CASE(border_nodes_beyond_a_convex_corner_keep_their_points_apart
   BOOST_TEST(shortest_border_edge(soup) > 0.05, shortest_border_edge(soup));
 }
 
+BOOST_AUTO_TEST_CASE(a_hole_with_two_nodes_keeps_its_shape)
+{
+  // a hole [0.25, 0.75]² in the unit square, ringed by 8 quads whose ring round it has two nodes
+  // side by side: the gap of two points between them is three quarters of the hole's border,
+  // which "the shorter way" between the nodes sent back along the quarter of the other gap (the
+  // hole's ring then had no area; elephant-with-holes: border edges of length 0). The ring and
+  // the border run the same way, so the points go forward, one to each of the hole's corners.
+  const Mesh grid = planar_grid(8, 8);
+  std::vector<Point> points(grid.points().begin(), grid.points().end());
+  std::vector<std::array<std::size_t, 3>> triangles;
+  for(auto f : grid.faces())
+  {
+    std::array<std::size_t, 3> t;
+    int k = 0;
+    double cx = 0, cy = 0;
+    for(auto v : CGAL::vertices_around_face(grid.halfedge(f), grid))
+    {
+      t[k++] = std::size_t(v);
+      cx += grid.point(v).x() / 3;
+      cy += grid.point(v).y() / 3;
+    }
+    if(!(cx > 0.25 && cx < 0.75 && cy > 0.25 && cy < 0.75)) triangles.push_back(t);
+  }
+  const Mesh holed = from_soup(points, triangles);
+  BOOST_TEST(holed.number_of_faces() == 96u);
+  const auto C = complex_of(holed);
+  const SQ::Layout_geometry G = SQ::make_layout_geometry(holed);
+  SQ::Quad_soup soup;
+  const double at[4] = {0., 0.25, 0.75, 1.};
+  for(int j = 0; j < 4; ++j)
+    for(int i = 0; i < 4; ++i) soup.points.push_back({at[i], at[j], 0.});
+  auto id = [](int i, int j) { return std::size_t(4 * j + i); };
+  for(int j = 0; j < 3; ++j)
+    for(int i = 0; i < 3; ++i)
+      if(i != 1 || j != 1) soup.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  soup.node_point = {id(0, 0), id(3, 0), id(3, 3), id(0, 3), id(1, 1), id(2, 1)};
+  SQ::internal::place_border_points(soup, C, G);
+  const std::size_t ring[4] = {id(1, 1), id(2, 1), id(2, 2), id(1, 2)};
+  double area = 0;
+  for(int k = 0; k < 4; ++k)
+  {
+    const auto &p = soup.points[ring[k]], &q = soup.points[ring[(k + 1) % 4]];
+    area += 0.5 * (p[0] * q[1] - q[0] * p[1]);
+  }
+  BOOST_TEST(std::abs(area - 0.25) < 1e-12, area);
+  BOOST_TEST(shortest_border_edge(soup) > 0.3);   // the outer border: thirds of a side
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(atlas)

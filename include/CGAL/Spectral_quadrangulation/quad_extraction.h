@@ -437,16 +437,33 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       }
       anchors.swap(kept);
     }
+    // the soup's ring and the input's loop run the same way (their faces on the left): when the
+    // nodes are in order round one loop (their forward gaps add up to it once), each gap is
+    // spread forward; the shorter way instead sent the points of a gap over half the loop back
+    // over the other gap's (a small hole with two nodes: elephant-with-holes, 16 border edges of
+    // length 0)
+    bool in_order = anchors.size() > 1;
+    {
+      double around = 0;
+      for(std::size_t a = 0; a < anchors.size() && in_order; ++a)
+      {
+        const Place &p0 = place[anchors[a]], &p1 = place[anchors[(a + 1) % anchors.size()]];
+        if(p0.loop != p1.loop) in_order = false;
+        else around += std::fmod(std::fmod(p1.t - p0.t, loops[p0.loop].length) + loops[p0.loop].length, loops[p0.loop].length);
+      }
+      in_order = in_order && std::abs(around - loops[place[anchors[0]].loop].length) < 1e-9 * loops[place[anchors[0]].loop].length;
+    }
     for(std::size_t a = 0; a < anchors.size(); ++a)
     {
       const std::size_t i0 = anchors[a], i1 = anchors[(a + 1) % anchors.size()];
       const std::size_t count = (i1 + R - i0 - 1) % R;   // points strictly between (all others for one anchor)
       if(count == 0 || place[i0].loop != place[i1].loop) continue;
       const Loop& L = loops[place[i0].loop];
-      // the shorter way between the two nodes (nodes out of order, at a fold, stay local), the
-      // whole loop for a single node
+      // forward when in order, else the shorter way between the two nodes (nodes out of order,
+      // at a fold, stay local); the whole loop for a single node
       double span = place[i1].t - place[i0].t;
       if(anchors.size() == 1) span = L.length;
+      else if(in_order) span = std::fmod(std::fmod(span, L.length) + L.length, L.length);
       else if(span > 0.5 * L.length) span -= L.length;
       else if(span < -0.5 * L.length) span += L.length;
       // evenly spread, but the border's sharp corners between the two nodes each take the
@@ -1806,8 +1823,16 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
         bool kept = false;
         std::vector<P> targets{first};   // a corner onto the input's vertex only
         if(!corner[c]) targets.push_back(onto(CGAL::midpoint(at(c), first)));
+        // a border point a tenth of its mean border edge at least from its border neighbours
+        // (as in the relaxation's slides: the scaled Jacobian does not see a short edge;
+        // ChineseDragon-10kv had one 3e-4 of the mean edge)
+        double gap = 0;
+        for(std::size_t b : along[c]) gap += 0.1 * std::sqrt(CGAL::squared_distance(at(b), at(c))) / double(along[c].size());
         for(const P& y : targets)
         {
+          bool apart = true;
+          for(std::size_t b : along[c]) apart = apart && CGAL::squared_distance(y, at(b)) >= gap * gap;
+          if(!apart) continue;
           soup.points[c] = {y.x(), y.y(), y.z()};
           point_normal[c] = normal_at(y);
           for(std::size_t k : quads_at[c]) renew_normal(k);

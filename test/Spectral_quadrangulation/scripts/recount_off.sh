@@ -4,7 +4,7 @@
 recount() { awk '
   NR==1 { next }
   NF>0 && v=="" { v=$1; f=$2; next }
-  seen<v && NF>0 { x[seen]=$1; y[seen]=$2; z[seen]=$3; seen++; next }
+  seen<v && NF>0 { x[seen+0]=$1; y[seen+0]=$2; z[seen+0]=$3; seen++; next }   # seen+0: not "" for vertex 0
   NF>0 && done<f { done++; if($1==4) q++
     for(i=2;i<=$1+1;i++) { a=$i; b=(i==$1+1)?$2:$(i+1); k=(a<b)? a" "b : b" "a; use[k]++ }
   }
