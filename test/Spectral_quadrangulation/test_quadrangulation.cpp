@@ -689,6 +689,50 @@ BOOST_AUTO_TEST_CASE(a_hole_with_two_nodes_keeps_its_shape)
   BOOST_TEST(shortest_border_edge(soup) > 0.3);   // the outer border: thirds of a side
 }
 
+BOOST_AUTO_TEST_CASE(a_ring_round_two_holes_keeps_its_points_apart)
+{
+  // one ring of the soup round two holes of the input ([0.25, 0.45] × [0.25, 0.75] and
+  // [0.55, 0.75] × [0.25, 0.75]), its two nodes on different holes and the two points between
+  // them beyond the second hole's corner (0.75, 0.75), the closest place of both: no spread
+  // between nodes on two loops, so both went to the corner (elephant-with-holes). One of them
+  // now keeps its place on the surface.
+  const Mesh grid = planar_grid(20, 20);
+  std::vector<Point> points(grid.points().begin(), grid.points().end());
+  std::vector<std::array<std::size_t, 3>> triangles;
+  for(auto f : grid.faces())
+  {
+    std::array<std::size_t, 3> t;
+    int k = 0;
+    double cx = 0, cy = 0;
+    for(auto v : CGAL::vertices_around_face(grid.halfedge(f), grid))
+    {
+      t[k++] = std::size_t(v);
+      cx += grid.point(v).x() / 3;
+      cy += grid.point(v).y() / 3;
+    }
+    const bool in_a = cx > 0.25 && cx < 0.45 && cy > 0.25 && cy < 0.75, in_b = cx > 0.55 && cx < 0.75 && cy > 0.25 && cy < 0.75;
+    if(!in_a && !in_b) triangles.push_back(t);
+  }
+  const Mesh holed = from_soup(points, triangles);
+  const auto C = complex_of(holed);
+  const SQ::Layout_geometry G = SQ::make_layout_geometry(holed);
+  SQ::Quad_soup soup;
+  const double at[4] = {0., 0.25, 0.75, 1.};
+  for(int j = 0; j < 4; ++j)
+    for(int i = 0; i < 4; ++i) soup.points.push_back({at[i], at[j], 0.});
+  auto id = [](int i, int j) { return std::size_t(4 * j + i); };
+  soup.points[id(1, 2)] = {0.78, 0.8, 0.};
+  soup.points[id(2, 2)] = {0.8, 0.78, 0.};
+  for(int j = 0; j < 3; ++j)
+    for(int i = 0; i < 3; ++i)
+      if(i != 1 || j != 1) soup.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  soup.node_point = {id(0, 0), id(3, 0), id(3, 3), id(0, 3), id(1, 1), id(2, 1)};
+  SQ::internal::place_border_points(soup, C, G);
+  BOOST_TEST(shortest_border_edge(soup) > 0.05, shortest_border_edge(soup));
+  for(std::size_t v : {id(1, 1), id(2, 1)})   // the nodes on their holes' corners
+    BOOST_TEST(std::hypot(soup.points[v][0] - (v == id(1, 1) ? 0.25 : 0.75), soup.points[v][1] - 0.25) < 1e-12);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(atlas)

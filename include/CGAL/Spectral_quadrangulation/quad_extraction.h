@@ -379,8 +379,10 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       ring.push_back(g);
     }
     std::vector<Place> place(ring.size());
+    std::vector<std::array<double, 3>> extracted(ring.size());
     for(std::size_t i = 0; i < ring.size(); ++i)
     {
+      extracted[i] = S.points[ring[i]];
       place[i] = closest_place(S.points[ring[i]]);
       S.points[ring[i]] = point_at(loops[place[i].loop], place[i].t);
     }
@@ -437,21 +439,25 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       }
       anchors.swap(kept);
     }
-    // the soup's ring and the input's loop run the same way (their faces on the left): when the
-    // nodes are in order round one loop (their forward gaps add up to it once), each gap is
-    // spread forward; the shorter way instead sent the points of a gap over half the loop back
-    // over the other gap's (a small hole with two nodes: elephant-with-holes, 16 border edges of
-    // length 0)
+    // the soup's ring and the input's loop run the same way (their faces on the left) when the
+    // closest places of all its points go once round one loop in order (no point behind the one
+    // before it: their forward gaps add up to the loop once; a fold or a ring run the other way
+    // adds a whole loop per step back); each gap is then spread forward. The shorter way between
+    // two nodes sent the points of a gap over half the loop back over the other gap's (a small
+    // hole with two nodes had no area left; CGAL's blob 14.6 % → 2.6 % of the diagonal,
+    // tetra_intersected_by_triangle 13.4 % → 4.3 %); a ring with a fold keeps the shorter way.
     bool in_order = anchors.size() > 1;
     {
       double around = 0;
-      for(std::size_t a = 0; a < anchors.size() && in_order; ++a)
+      const std::size_t loop = place[0].loop;
+      const double length = loops[loop].length;
+      for(std::size_t i = 0; i < R && in_order; ++i)
       {
-        const Place &p0 = place[anchors[a]], &p1 = place[anchors[(a + 1) % anchors.size()]];
-        if(p0.loop != p1.loop) in_order = false;
-        else around += std::fmod(std::fmod(p1.t - p0.t, loops[p0.loop].length) + loops[p0.loop].length, loops[p0.loop].length);
+        const Place &p0 = place[i], &p1 = place[(i + 1) % R];
+        if(p0.loop != loop || p1.loop != loop) in_order = false;
+        else around += std::fmod(std::fmod(p1.t - p0.t, length) + length, length);
       }
-      in_order = in_order && std::abs(around - loops[place[anchors[0]].loop].length) < 1e-9 * loops[place[anchors[0]].loop].length;
+      in_order = in_order && std::abs(around - length) < 1e-9 * length;
     }
     for(std::size_t a = 0; a < anchors.size(); ++a)
     {
@@ -496,6 +502,19 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
         fixed = k;
       }
       for(std::size_t k = 1; k <= count; ++k) S.points[ring[(i0 + k) % R]] = point_at(L, place[i0].t + sign * u[k]);
+    }
+    // the points of a gap whose nodes are on two input loops (a ring round two small holes the
+    // layout did not tell apart: elephant-with-holes) kept their closest places, and those
+    // beyond one convex corner met there: such a point keeps where the extraction put it (on
+    // the surface, off its border) rather than be a second point at one place
+    for(std::size_t i = 0; i < R; ++i)
+    {
+      const std::size_t before = (i + R - 1) % R, after = (i + 1) % R;
+      if(is_node[ring[i]] || R < 3) continue;
+      const double scale = distance(extracted[before], extracted[after]);
+      if(distance(S.points[ring[i]], S.points[ring[before]]) <= 1e-9 * scale ||
+         distance(S.points[ring[i]], S.points[ring[after]]) <= 1e-9 * scale)
+        S.points[ring[i]] = extracted[i];
     }
   }
 }
