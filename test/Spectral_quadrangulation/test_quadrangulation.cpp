@@ -641,14 +641,11 @@ BOOST_AUTO_TEST_CASE(border_nodes_beyond_a_convex_corner_keep_their_points_apart
   BOOST_TEST(shortest_border_edge(soup) > 0.05, shortest_border_edge(soup));
 }
 
-BOOST_AUTO_TEST_CASE(a_hole_with_two_nodes_keeps_its_shape)
+// The unit square as an n × n planar grid without the triangles whose centroid is in a hole.
+template <class InHole>
+Mesh square_with_holes(int n, const InHole& in_hole)
 {
-  // a hole [0.25, 0.75]² in the unit square, ringed by 8 quads whose ring round it has two nodes
-  // side by side: the gap of two points between them is three quarters of the hole's border,
-  // which "the shorter way" between the nodes sent back along the quarter of the other gap (the
-  // hole's ring then had no area; elephant-with-holes: border edges of length 0). The ring and
-  // the border run the same way, so the points go forward, one to each of the hole's corners.
-  const Mesh grid = planar_grid(8, 8);
+  const Mesh grid = planar_grid(n, n);
   std::vector<Point> points(grid.points().begin(), grid.points().end());
   std::vector<std::array<std::size_t, 3>> triangles;
   for(auto f : grid.faces())
@@ -662,12 +659,16 @@ BOOST_AUTO_TEST_CASE(a_hole_with_two_nodes_keeps_its_shape)
       cx += grid.point(v).x() / 3;
       cy += grid.point(v).y() / 3;
     }
-    if(!(cx > 0.25 && cx < 0.75 && cy > 0.25 && cy < 0.75)) triangles.push_back(t);
+    if(!in_hole(cx, cy)) triangles.push_back(t);
   }
-  const Mesh holed = from_soup(points, triangles);
-  BOOST_TEST(holed.number_of_faces() == 96u);
-  const auto C = complex_of(holed);
-  const SQ::Layout_geometry G = SQ::make_layout_geometry(holed);
+  return from_soup(points, triangles);
+}
+
+// 3 × 3 quads on the 4 × 4 points (0, 0.25, 0.75, 1)², the middle one left out: a ring of 8
+// quads round the hole [0.25, 0.75]²; nodes at the square's corners and at the hole's corners
+// (0.25, 0.25) and (0.75, 0.25). Point (i, j) is number 4 j + i.
+SQ::Quad_soup ring_of_quads()
+{
   SQ::Quad_soup soup;
   const double at[4] = {0., 0.25, 0.75, 1.};
   for(int j = 0; j < 4; ++j)
@@ -677,6 +678,22 @@ BOOST_AUTO_TEST_CASE(a_hole_with_two_nodes_keeps_its_shape)
     for(int i = 0; i < 3; ++i)
       if(i != 1 || j != 1) soup.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
   soup.node_point = {id(0, 0), id(3, 0), id(3, 3), id(0, 3), id(1, 1), id(2, 1)};
+  return soup;
+}
+
+BOOST_AUTO_TEST_CASE(a_hole_with_two_nodes_keeps_its_shape)
+{
+  // a hole [0.25, 0.75]² in the unit square, ringed by 8 quads whose ring round it has two nodes
+  // side by side: the gap of two points between them is three quarters of the hole's border,
+  // which "the shorter way" between the nodes sent back along the quarter of the other gap (the
+  // hole's ring then had no area; elephant-with-holes: border edges of length 0). The ring and
+  // the border run the same way, so the points go forward, one to each of the hole's corners.
+  const Mesh holed = square_with_holes(8, [](double x, double y) { return x > 0.25 && x < 0.75 && y > 0.25 && y < 0.75; });
+  BOOST_TEST(holed.number_of_faces() == 96u);
+  const auto C = complex_of(holed);
+  const SQ::Layout_geometry G = SQ::make_layout_geometry(holed);
+  SQ::Quad_soup soup = ring_of_quads();
+  auto id = [](int i, int j) { return std::size_t(4 * j + i); };
   SQ::internal::place_border_points(soup, C, G);
   const std::size_t ring[4] = {id(1, 1), id(2, 1), id(2, 2), id(1, 2)};
   double area = 0;
@@ -696,37 +713,15 @@ BOOST_AUTO_TEST_CASE(a_ring_round_two_holes_keeps_its_points_apart)
   // them beyond the second hole's corner (0.75, 0.75), the closest place of both: no spread
   // between nodes on two loops, so both went to the corner (elephant-with-holes). One of them
   // now keeps its place on the surface.
-  const Mesh grid = planar_grid(20, 20);
-  std::vector<Point> points(grid.points().begin(), grid.points().end());
-  std::vector<std::array<std::size_t, 3>> triangles;
-  for(auto f : grid.faces())
-  {
-    std::array<std::size_t, 3> t;
-    int k = 0;
-    double cx = 0, cy = 0;
-    for(auto v : CGAL::vertices_around_face(grid.halfedge(f), grid))
-    {
-      t[k++] = std::size_t(v);
-      cx += grid.point(v).x() / 3;
-      cy += grid.point(v).y() / 3;
-    }
-    const bool in_a = cx > 0.25 && cx < 0.45 && cy > 0.25 && cy < 0.75, in_b = cx > 0.55 && cx < 0.75 && cy > 0.25 && cy < 0.75;
-    if(!in_a && !in_b) triangles.push_back(t);
-  }
-  const Mesh holed = from_soup(points, triangles);
+  const Mesh holed = square_with_holes(20, [](double x, double y) {
+    return y > 0.25 && y < 0.75 && ((x > 0.25 && x < 0.45) || (x > 0.55 && x < 0.75));
+  });
   const auto C = complex_of(holed);
   const SQ::Layout_geometry G = SQ::make_layout_geometry(holed);
-  SQ::Quad_soup soup;
-  const double at[4] = {0., 0.25, 0.75, 1.};
-  for(int j = 0; j < 4; ++j)
-    for(int i = 0; i < 4; ++i) soup.points.push_back({at[i], at[j], 0.});
+  SQ::Quad_soup soup = ring_of_quads();
   auto id = [](int i, int j) { return std::size_t(4 * j + i); };
   soup.points[id(1, 2)] = {0.78, 0.8, 0.};
   soup.points[id(2, 2)] = {0.8, 0.78, 0.};
-  for(int j = 0; j < 3; ++j)
-    for(int i = 0; i < 3; ++i)
-      if(i != 1 || j != 1) soup.quads.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
-  soup.node_point = {id(0, 0), id(3, 0), id(3, 3), id(0, 3), id(1, 1), id(2, 1)};
   SQ::internal::place_border_points(soup, C, G);
   BOOST_TEST(shortest_border_edge(soup) > 0.05, shortest_border_edge(soup));
   for(std::size_t v : {id(1, 1), id(2, 1)})   // the nodes on their holes' corners
