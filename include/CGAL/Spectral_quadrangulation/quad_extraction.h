@@ -1842,9 +1842,9 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
         bool kept = false;
         std::vector<P> targets{first};   // a corner onto the input's vertex only
         if(!corner[c]) targets.push_back(onto(CGAL::midpoint(at(c), first)));
-        // a border point a tenth of its mean border edge at least from its border neighbours
-        // (as in the relaxation's slides: the scaled Jacobian does not see a short edge;
-        // ChineseDragon-10kv had one 3e-4 of the mean edge)
+        // a border point a tenth of its mean border edge at least from its border neighbours,
+        // the rule of the relaxation's slides (the scaled Jacobian the move is judged by does not
+        // see a short edge); no output of the issue-6 list or the benchmark set moved by it
         double gap = 0;
         for(std::size_t b : along[c]) gap += 0.1 * std::sqrt(CGAL::squared_distance(at(b), at(c))) / double(along[c].size());
         for(const P& y : targets)
