@@ -1033,6 +1033,23 @@ inline std::vector<char> points_on_interior_features(const Quad_soup& soup, cons
 }
 
 // The number of inverted quads of `soup` (scaled Jacobian ≤ 0).
+// Whether y, the new place of a border point now at x, stays a tenth of the mean distance from x
+// to its border neighbours away from each of them (the relaxation's and the fit's slides: the
+// scaled Jacobian a move is judged by does not see a short edge; beyond a convex corner of the
+// input border every point's closest place is the corner, and slides there put two points 1e-7
+// apart, a quad of no area: beetle, four border edges).
+template <class Point, class Neighbours>
+bool apart_from_border_neighbours(const Point& x, const Point& y, const Neighbours& neighbours)
+{
+  if(neighbours.empty()) return true;
+  double gap = 0;
+  for(const Point& b : neighbours) gap += std::sqrt(CGAL::squared_distance(b, x));
+  gap *= 0.1 / double(neighbours.size());
+  for(const Point& b : neighbours)
+    if(CGAL::squared_distance(y, b) < gap * gap) return false;
+  return true;
+}
+
 inline std::size_t inverted_quads(const Quad_soup& soup)
 {
   std::size_t count = 0;
@@ -1231,15 +1248,12 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
         const std::array<double, 3> old = soup.points[i];
         double best = before;
         std::array<double, 3> chosen = old;
-        // a tenth of the mean border edge at least from either neighbour: beyond a convex corner
-        // of the input border every point's closest is the corner, and a slide there put two
-        // points 1e-7 apart, a quad of no area (beetle: four border edges)
-        const double gap = 0.05 * (std::sqrt(u.squared_length()) + std::sqrt(v.squared_length()));
+        const std::array<P, 2> ends{a, b};
         auto consider = [&](const P& y) {
           const P x = border_tree.closest_point(y);
-          // not onto another border loop across a slot
+          // not onto another border loop across a slot, nor onto a neighbour
           if((x - y).squared_length() > 0.25 * (y - p).squared_length()) return;
-          if((x - a).squared_length() < gap * gap || (x - b).squared_length() < gap * gap) return;
+          if(!internal::apart_from_border_neighbours(p, x, ends)) return;
           soup.points[i] = {x.x(), x.y(), x.z()};
           const double w = worst_jacobian(i);
           if(w > best) { best = w; chosen = soup.points[i]; }
@@ -1842,16 +1856,13 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
         bool kept = false;
         std::vector<P> targets{first};   // a corner onto the input's vertex only
         if(!corner[c]) targets.push_back(onto(CGAL::midpoint(at(c), first)));
-        // a border point a tenth of its mean border edge at least from its border neighbours,
-        // the rule of the relaxation's slides (the scaled Jacobian the move is judged by does not
-        // see a short edge); no output of the issue-6 list or the benchmark set moved by it
-        double gap = 0;
-        for(std::size_t b : along[c]) gap += 0.1 * std::sqrt(CGAL::squared_distance(at(b), at(c))) / double(along[c].size());
+        // a border point not onto its border neighbours (the relaxation's rule; no output of the
+        // issue-6 list or the benchmark set moved by it)
+        std::vector<P> ends;
+        for(std::size_t b : along[c]) ends.push_back(at(b));
         for(const P& y : targets)
         {
-          bool apart = true;
-          for(std::size_t b : along[c]) apart = apart && CGAL::squared_distance(y, at(b)) >= gap * gap;
-          if(!apart) continue;
+          if(!internal::apart_from_border_neighbours(at(c), y, ends)) continue;
           soup.points[c] = {y.x(), y.y(), y.z()};
           point_normal[c] = normal_at(y);
           for(std::size_t k : quads_at[c]) renew_normal(k);
