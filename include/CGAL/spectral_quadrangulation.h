@@ -31,6 +31,7 @@
 #include <CGAL/Spectral_quadrangulation/parameterization.h>
 #include <CGAL/Spectral_quadrangulation/parameters.h>
 #include <CGAL/Spectral_quadrangulation/quad_extraction.h>
+#include <CGAL/Spectral_quadrangulation/quad_soup_untangling.h>
 #include <CGAL/Spectral_quadrangulation/quasi_dual_atlas.h>
 #include <CGAL/Spectral_quadrangulation/internal/run_all.h>
 
@@ -84,6 +85,7 @@ struct Quadrangulation_report
   std::size_t unlocated_samples = 0;          ///< grid points no triangle covered
   std::size_t collapsed_quads = 0;            ///< inverted quads removed by a diagonal collapse (collapse_inverted_quads)
   std::size_t fitted_points = 0;              ///< points moved to where quads and input were farthest apart (fit_quad_soup_to_input)
+  std::size_t untangled_points = 0;           ///< point moves that untangled inverted quads (untangle_quad_soup)
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
   std::size_t feature_vertices_on_grid_lines = 0; ///< feature vertices the parameterization put on a grid line
   bool constrained = false;                   ///< the constrained eigenproblem was solved
@@ -1287,6 +1289,24 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
+  // last, the quads still inverted untangled by moving the points around them together, kept
+  // when fewer are inverted and the distance grows by a fifth at most (default call: gargoyle 3
+  // → 0, beetle 24 → 5, face.off 8 → 3, rocker-arm 1 → 0, flatmesh 1 → 0 and 1.14 → 0.32 %)
+  if(internal::inverted_quads(out) > 0)
+  {
+    Quad_soup untangled = out;
+    const std::size_t moved = untangle_quad_soup(untangled, used->complex(), G, grid_lines);
+    if(moved > 0 && internal::inverted_quads(untangled) < internal::inverted_quads(out))
+    {
+      const double d = (std::max)(largest_vertex_distance(tm, untangled), largest_quad_distance(input, untangled));
+      if(d <= 1.2 * distance_now)
+      {
+        out = std::move(untangled);
+        distance_now = d;
+        R.untangled_points = moved;
+      }
+    }
+  }
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();
@@ -1339,6 +1359,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.unlocated_samples += P.unlocated_samples;
   R.collapsed_quads += P.collapsed_quads;
   R.fitted_points += P.fitted_points;
+  R.untangled_points += P.untangled_points;
   R.refinements += P.refinements;
   R.feature_edges += P.feature_edges;
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;

@@ -1216,6 +1216,50 @@ BOOST_AUTO_TEST_CASE(relaxation_untangles_a_fold)
   BOOST_TEST(Qm.hausdorff_relative < 1e-9);   // still on the square
 }
 
+BOOST_AUTO_TEST_CASE(untangling_opens_folds_and_evens_the_quads)
+{
+  // the 6 × 6 grid of the square (d = 3) with folds made by moving interior points round their
+  // neighbours: two neighbours swapped, two points pushed past their neighbours together, and four
+  // points of a quad turned round it. untangle_quad_soup() alone opens every fold (the smoothing
+  // energy brings the grid back to squares), the points stay on the square, the quads are the same
+  const Mesh m = planar_grid(40, 40, pi, pi);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  const SQ::Quad_soup grid = SQ::extract_quad_soup(A, SQ::compute_seamless_parameterization(A, G), G);
+  const double h = pi / 6;   // the grid step
+  auto nearest = [&](double x, double y) {
+    std::size_t i = 0;
+    for(std::size_t k = 0; k < grid.points.size(); ++k)
+      if(std::hypot(grid.points[k][0] - x, grid.points[k][1] - y) < std::hypot(grid.points[i][0] - x, grid.points[i][1] - y)) i = k;
+    return i;
+  };
+  const std::size_t i = nearest(2 * h, 2 * h), j = nearest(3 * h, 2 * h), k = nearest(2 * h, 3 * h), l = nearest(3 * h, 3 * h);
+  for(int fold = 0; fold < 3; ++fold)
+  {
+    SQ::Quad_soup soup = grid;
+    auto& p = soup.points;
+    if(fold == 0) std::swap(p[i], p[j]);
+    if(fold == 1) p[i][0] += 1.6 * h, p[j][0] += 1.6 * h;
+    if(fold == 2)
+    {
+      const auto first = p[i];
+      p[i] = p[j], p[j] = p[l], p[l] = p[k], p[k] = first;
+    }
+    BOOST_TEST_REQUIRE(SQ::compute_quad_mesh_quality(quads_of(soup)).inverted_quads > 0u, "fold " << fold);
+    BOOST_TEST(SQ::untangle_quad_soup(soup, A.complex(), G) > 0u);
+    BOOST_TEST((soup.quads == grid.quads));
+    const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m);
+    BOOST_TEST(Qm.inverted_quads == 0u, "fold " << fold);
+    BOOST_TEST(Qm.scaled_jacobian_min > 0.9, "fold " << fold << ": " << Qm.scaled_jacobian_min);
+    BOOST_TEST(Qm.hausdorff_relative < 1e-9);
+  }
+  // nothing inverted: nothing moves
+  SQ::Quad_soup fine = grid;
+  BOOST_TEST(SQ::untangle_quad_soup(fine, A.complex(), G) == 0u);
+  BOOST_TEST((fine.points == grid.points));
+}
+
 BOOST_AUTO_TEST_CASE(relaxation_searches_where_smoothing_cannot)
 {
   // Four quads round a point i (scaled by 0.4 about the square's centre, on the plane); its left
@@ -2343,8 +2387,7 @@ BOOST_AUTO_TEST_CASE(shared_data)
 {
   // the default call on meshes with and without border from ../shared/data: pure quads, a
   // manifold closed iff the input is, χ kept, about as many faces as input vertices, the border
-  // on the input's border, and near the input (3 % here: issue 6's 1 % is not met yet on
-  // flatmesh, see the README's status)
+  // on the input's border, and within issue 6's 1 % of the diagonal
   const char* dir = std::getenv("SQ_SHARED_DATA_DIR");
   BOOST_TEST_REQUIRE(dir != nullptr);
   for(const char* name : {"face.off", "flatmesh.off", "dome.off", "torus.off", "rocker-arm.off"})
@@ -2361,13 +2404,16 @@ BOOST_AUTO_TEST_CASE(shared_data)
     BOOST_TEST(Qm.closed == CGAL::is_closed(m), name);
     BOOST_TEST(Qm.euler_characteristic == chi, name);
     BOOST_TEST(std::abs(double(Qm.quads) - double(m.number_of_vertices())) <= 0.15 * double(m.number_of_vertices()), name);
-    BOOST_TEST(Qm.hausdorff_relative < 0.03, name);
-    // issue 6's 1 % on all but flatmesh (its holes of a few edges are bridged by quads) since the fit
-    // to the input (rocker-arm was 1.29 % before it)
-    if(std::string(name) != "flatmesh.off") BOOST_TEST(Qm.hausdorff_relative < 0.01, name);
+    // since the fit to the input (rocker-arm was 1.29 % before it) and, for flatmesh, the
+    // untangling (1.14 %: a quad folded over one of its small holes)
+    BOOST_TEST(Qm.hausdorff_relative < 0.01, name);
     // under one inverted quad in 1000 (issue 6 asks for none; flatmesh had 5 of 1931 and dome
-    // 9 of 5052 before the border nodes of one quad were removed)
+    // 9 of 5052 before the border nodes of one quad were removed), and none but on face.off since
+    // the untangling (face.off: a fan of slivers at a border node is left; rocker-arm and
+    // flatmesh had one each before it)
     BOOST_TEST(1000 * Qm.inverted_quads < Qm.quads, name << ": " << Qm.inverted_quads << " inverted");
+    if(std::string(name) != "face.off") BOOST_TEST(Qm.inverted_quads == 0u, name);
+    if(std::string(name) == "flatmesh.off" || std::string(name) == "rocker-arm.off") BOOST_TEST(R.untangled_points > 0u, name);
     if(!CGAL::is_closed(m)) BOOST_TEST(atlas::border_gap(q, m) < 1e-9, name);
   }
   // issue 6's rotated fields on torus.off (paper Figure 5b, c: 20° and 45° from the parallels):
