@@ -1597,6 +1597,91 @@ std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex
   return removed_total;
 }
 
+namespace internal {
+
+// What the fit and the untangling read once of the input and of the soup's border: the input's
+// triangles and border segments with their closest-point trees, its border edges, and per soup
+// point its quads, its neighbours along the soup's border (edges of one quad), whether it is a
+// corner of that border (a turn over 30°), and whether it stays: on a border that is not a
+// manifold's (or with no input border to slide on), or on an interior edge of `feature_polylines`.
+struct Soup_on_input
+{
+  typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
+  std::set<std::pair<std::size_t, std::size_t>> border_edges;   // (filled with input_border)
+  std::vector<K::Triangle_3> input;
+  std::vector<K::Segment_3> input_border;
+  Closest_points<K::Triangle_3> input_tree;
+  Closest_points<K::Segment_3> border_tree;
+  std::vector<std::vector<std::size_t>> quads_at, along;
+  std::vector<char> corner, stays;
+
+  Soup_on_input(const Quad_soup& soup, const Triangle_complex& complex, const Layout_geometry& geometry,
+                const std::vector<std::vector<std::size_t>>& feature_polylines)
+    : input(triangles(complex, geometry)), input_border(border(complex, geometry, border_edges)), input_tree(input),
+      border_tree(input_border), quads_at(soup.points.size()), along(soup.points.size()),
+      corner(soup.points.size(), 0), stays(soup.points.size(), 0)
+  {
+    const std::size_t np = soup.points.size();
+    for(std::size_t k = 0; k < soup.quads.size(); ++k)
+      for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
+    std::vector<std::pair<std::size_t, std::size_t>> edges;   // each quad edge once per quad
+    edges.reserve(4 * soup.quads.size());
+    for(const auto& q : soup.quads)
+      for(int a = 0; a < 4; ++a) edges.push_back(std::minmax(q[a], q[(a + 1) % 4]));
+    std::sort(edges.begin(), edges.end());
+    for(std::size_t i = 0; i < edges.size(); ++i)
+      if((i == 0 || edges[i - 1] != edges[i]) && (i + 1 == edges.size() || edges[i + 1] != edges[i]))
+        along[edges[i].first].push_back(edges[i].second), along[edges[i].second].push_back(edges[i].first);
+    auto at = [&](std::size_t i) { return K::Point_3(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+    for(std::size_t i = 0; i < np; ++i)
+    {
+      if(along[i].empty()) continue;
+      if(along[i].size() != 2 || border_tree.empty()) { stays[i] = 1; continue; }
+      const K::Vector_3 a = at(along[i][0]) - at(i), b = at(along[i][1]) - at(i);
+      const double ab = std::sqrt(a.squared_length() * b.squared_length());
+      corner[i] = !(ab > 0) || a * b > -std::cos(CGAL_PI / 6) * ab;
+    }
+    if(!feature_polylines.empty())
+    {
+      const std::vector<char> on_feature = points_on_interior_features(soup, geometry, feature_polylines, border_edges);
+      for(std::size_t i = 0; i < np; ++i) stays[i] = stays[i] || on_feature[i];
+    }
+  }
+  // the input's unit normal at p: its nearest triangle's
+  K::Vector_3 normal_at(const K::Point_3& p) const
+  {
+    const K::Triangle_3& t = input[input_tree.closest_point_and_index(p).second];
+    const K::Vector_3 n = CGAL::normal(t[0], t[1], t[2]);
+    const double length = std::sqrt(n.squared_length());
+    return length > 0 ? n / length : n;
+  }
+
+private:
+  static std::vector<K::Triangle_3> triangles(const Triangle_complex& complex, const Layout_geometry& geometry)
+  {
+    std::vector<K::Triangle_3> T;
+    T.reserve(complex.number_of_faces());
+    auto vertex = [&](std::size_t v) { const auto& x = geometry.point[v]; return K::Point_3(x[0], x[1], x[2]); };
+    for(const auto& f : complex.face_vertices) T.emplace_back(vertex(f[0]), vertex(f[1]), vertex(f[2]));
+    return T;
+  }
+  static std::vector<K::Segment_3> border(const Triangle_complex& complex, const Layout_geometry& geometry,
+                                          std::set<std::pair<std::size_t, std::size_t>>& edges)
+  {
+    std::vector<K::Segment_3> B;
+    auto vertex = [&](std::size_t v) { const auto& x = geometry.point[v]; return K::Point_3(x[0], x[1], x[2]); };
+    for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
+      if(complex.edge_faces[e][1] == no_cell)
+      {
+        B.emplace_back(vertex(complex.edge_vertices[e][0]), vertex(complex.edge_vertices[e][1]));
+        edges.insert(std::minmax(complex.edge_vertices[e][0], complex.edge_vertices[e][1]));
+      }
+    return B;
+  }
+};
+
+} // namespace internal
+
 /// Moves points of `soup` (on the input surface: `geometry.point` over `complex`) towards the
 /// places where the quads and the input are farthest apart, either way: an input vertex farther
 /// than a third of the mean quad edge from the quads draws the quad corner nearest it, a quad whose
@@ -1626,57 +1711,15 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   if(nq == 0 || nv == 0 || complex.number_of_faces() == 0 || rounds <= 0) return 0;
   auto vertex = [&](std::size_t v) { const auto& x = geometry.point[v]; return P(x[0], x[1], x[2]); };
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  std::vector<Triangle> input;
-  input.reserve(complex.number_of_faces());
-  for(const auto& f : complex.face_vertices) input.emplace_back(vertex(f[0]), vertex(f[1]), vertex(f[2]));
-  const internal::Closest_points<Triangle> input_tree(input);
-  std::vector<std::vector<std::size_t>> quads_at(np);
-  for(std::size_t k = 0; k < nq; ++k)
-    for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
-  // fixed: the points on interior feature edges (and on a border that is not a manifold's)
-  std::vector<char> fixed(np, 0);
-  std::vector<std::vector<std::size_t>> along(np);   // a border point's neighbours on the border
-  std::vector<char> corner(np, 0);   // where the border turns by over 30°
-  std::vector<K::Segment_3> input_border;
-  std::set<std::pair<std::size_t, std::size_t>> border_edges;
-  for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
-    if(complex.edge_faces[e][1] == internal::no_cell)
-    {
-      input_border.emplace_back(vertex(complex.edge_vertices[e][0]), vertex(complex.edge_vertices[e][1]));
-      border_edges.insert(std::minmax(complex.edge_vertices[e][0], complex.edge_vertices[e][1]));
-    }
-  const internal::Closest_points<K::Segment_3> border_tree(input_border);
-  {
-    std::vector<std::pair<std::size_t, std::size_t>> edges;   // each quad edge once per quad
-    edges.reserve(4 * nq);
-    for(const auto& q : soup.quads)
-      for(int a = 0; a < 4; ++a) edges.push_back(std::minmax(q[a], q[(a + 1) % 4]));
-    std::sort(edges.begin(), edges.end());
-    for(std::size_t i = 0; i < edges.size(); ++i)
-      if((i == 0 || edges[i - 1] != edges[i]) && (i + 1 == edges.size() || edges[i + 1] != edges[i]))
-        along[edges[i].first].push_back(edges[i].second), along[edges[i].second].push_back(edges[i].first);
-    // a border point slides along the input border; the border's corners (turns over 30°) stay
-    for(std::size_t i = 0; i < np; ++i)
-    {
-      if(along[i].empty()) continue;
-      if(along[i].size() != 2 || border_tree.empty()) { fixed[i] = 1; continue; }   // not a manifold border
-      const Vec a = at(along[i][0]) - at(i), b = at(along[i][1]) - at(i);
-      const double ab = std::sqrt(a.squared_length() * b.squared_length());
-      corner[i] = !(ab > 0) || a * b > -std::cos(CGAL_PI / 6) * ab;
-    }
-    if(!feature_polylines.empty())
-    {
-      const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
-      for(std::size_t i = 0; i < np; ++i) fixed[i] = fixed[i] || on_feature[i];
-    }
-  }
+  const internal::Soup_on_input S(soup, complex, geometry, feature_polylines);
+  const internal::Closest_points<Triangle>& input_tree = S.input_tree;
+  const internal::Closest_points<K::Segment_3>& border_tree = S.border_tree;
+  const std::vector<std::vector<std::size_t>>& quads_at = S.quads_at;
+  const std::vector<std::vector<std::size_t>>& along = S.along;   // a border point's neighbours on the border
+  const std::vector<char>& fixed = S.stays;     // the points on interior feature edges (and on a border that is not a manifold's)
+  const std::vector<char>& corner = S.corner;   // where the border turns by over 30°
   // the quads' normals, from the input triangles nearest their corners (as relax_quad_soup())
-  auto normal_at = [&](const P& p) {
-    const Triangle& t = input[input_tree.closest_point_and_index(p).second];
-    const Vec n = CGAL::normal(t[0], t[1], t[2]);
-    const double length = std::sqrt(n.squared_length());
-    return length > 0 ? n / length : n;
-  };
+  auto normal_at = [&](const P& p) { return S.normal_at(p); };
   std::vector<Vec> point_normal(np);
   auto normal_of_point = [&](std::size_t i) { point_normal[i] = normal_at(at(i)); };
   internal::run_all(np, normal_of_point);

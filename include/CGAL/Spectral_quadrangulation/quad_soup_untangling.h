@@ -46,58 +46,17 @@ inline std::size_t untangle_quad_soup(Quad_soup& soup, const internal::Triangle_
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
   typedef K::Point_3 P;
   typedef K::Vector_3 Vec;
-  typedef K::Triangle_3 Triangle;
   const std::size_t nq = soup.quads.size(), np = soup.points.size();
   if(nq == 0 || geometry.point.empty() || complex.number_of_faces() == 0 || rounds <= 0) return 0;
-  auto vertex = [&](std::size_t v) { const auto& x = geometry.point[v]; return P(x[0], x[1], x[2]); };
   auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
   auto put = [&](std::size_t i, const P& x) { soup.points[i] = {x.x(), x.y(), x.z()}; };
-  std::vector<Triangle> input;
-  input.reserve(complex.number_of_faces());
-  for(const auto& f : complex.face_vertices) input.emplace_back(vertex(f[0]), vertex(f[1]), vertex(f[2]));
-  const internal::Closest_points<Triangle> input_tree(input);
-  std::vector<K::Segment_3> input_border;
-  std::set<std::pair<std::size_t, std::size_t>> border_edges;
-  for(std::size_t e = 0; e < complex.number_of_edges(); ++e)
-    if(complex.edge_faces[e][1] == internal::no_cell)
-    {
-      input_border.emplace_back(vertex(complex.edge_vertices[e][0]), vertex(complex.edge_vertices[e][1]));
-      border_edges.insert(std::minmax(complex.edge_vertices[e][0], complex.edge_vertices[e][1]));
-    }
-  const internal::Closest_points<K::Segment_3> border_tree(input_border);
-
-  std::vector<std::vector<std::size_t>> quads_at(np), along(np);   // along: neighbours on the soup's border
-  for(std::size_t k = 0; k < nq; ++k)
-    for(std::size_t v : soup.quads[k]) quads_at[v].push_back(k);
-  {
-    std::map<std::pair<std::size_t, std::size_t>, int> uses;
-    for(const auto& q : soup.quads)
-      for(int a = 0; a < 4; ++a) ++uses[std::minmax(q[a], q[(a + 1) % 4])];
-    for(const auto& [edge, n] : uses)
-      if(n == 1) along[edge.first].push_back(edge.second), along[edge.second].push_back(edge.first);
-  }
-  std::vector<char> fixed(np, 0);
-  for(std::size_t i = 0; i < np; ++i)
-  {
-    if(along[i].empty()) continue;
-    if(along[i].size() != 2 || border_tree.empty()) { fixed[i] = 1; continue; }   // not a manifold border
-    const Vec a = at(along[i][0]) - at(i), b = at(along[i][1]) - at(i);
-    const double ab = std::sqrt(a.squared_length() * b.squared_length());
-    fixed[i] = !(ab > 0) || a * b > -std::cos(CGAL_PI / 6) * ab;   // a corner of the soup's border
-  }
-  if(!feature_polylines.empty())
-  {
-    const std::vector<char> on_feature = internal::points_on_interior_features(soup, geometry, feature_polylines, border_edges);
-    for(std::size_t i = 0; i < np; ++i) fixed[i] = fixed[i] || on_feature[i];
-  }
-
+  const internal::Soup_on_input S(soup, complex, geometry, feature_polylines);
+  const std::vector<std::vector<std::size_t>>& quads_at = S.quads_at;
+  const std::vector<std::vector<std::size_t>>& along = S.along;   // neighbours on the soup's border
+  std::vector<char> fixed(np, 0);   // and the soup border's corners stay too
+  for(std::size_t i = 0; i < np; ++i) fixed[i] = S.stays[i] || S.corner[i];
   // the input's normal at each point (its nearest triangle's) and at each quad (their sum)
-  auto normal_at = [&](const P& p) {
-    const Triangle& t = input[input_tree.closest_point_and_index(p).second];
-    const Vec n = CGAL::normal(t[0], t[1], t[2]);
-    const double length = std::sqrt(n.squared_length());
-    return length > 0 ? n / length : n;
-  };
+  auto normal_at = [&](const P& p) { return S.normal_at(p); };
   std::vector<Vec> point_normal(np), quad_normal(nq);
   for(std::size_t i = 0; i < np; ++i) point_normal[i] = normal_at(at(i));
   soup.quad_normal.resize(nq);
@@ -201,7 +160,7 @@ inline std::size_t untangle_quad_soup(Quad_soup& soup, const internal::Triangle_
     for(double s = 0.3; s > 0.005; s *= 0.5)
     {
       const P y = p - (s * reach[i] / g) * gradient;
-      const P x = slides ? border_tree.closest_point_and_index(y).first : input_tree.closest_point_and_index(y).first;
+      const P x = slides ? S.border_tree.closest_point_and_index(y).first : S.input_tree.closest_point_and_index(y).first;
       if((x - y).squared_length() > CGAL::square(0.5 * s * reach[i])) continue;   // onto another sheet
       if((x - p0).squared_length() > CGAL::square(1.5 * reach[i])) continue;     // too far from its place
       if(slides && !internal::apart_from_border_neighbours(p, x, ends)) continue;
