@@ -1564,15 +1564,16 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
 {
   // The stress set with a border at the pipeline's sizes (16 modes, a few hundred saddles, d = 3)
   // on a square and a hemisphere, through the pipeline's steps (the border nodes of one quad away
-  // from the corners removed; collapse_and_relax): nearly every atlas valid, no layout border
-  // node of one quad left but at a corner or a few where a side would bend, the output pure quads,
-  // a manifold disk (χ = 1) whose border lies on the input's and keeps the square's corners,
-  // near the input, its border edges evenly spread on the jagged hemisphere border, and under one
-  // quad in 800 inverted over the set
+  // from the corners removed; collapse_and_relax, untangle_quad_soup): nearly every atlas valid,
+  // no layout border node of one quad left but at a corner or a few where a side would bend, the
+  // output pure quads, a manifold disk (χ = 1) whose border lies on the input's and keeps the
+  // square's corners, near the input, its border edges evenly spread on the jagged hemisphere
+  // border, and under one quad in 1500 inverted over the set, the untangling leaving fewer than
+  // the collapses
   // (issue 5 asks for none; before the removal of those border nodes 1–3 % were left, every one
   // on the squares at such a node, a 180° corner no move or collapse opens)
   std::mt19937 rng(5);
-  std::size_t valid = 0, before = 0, after = 0, quads = 0, flat_before = 0, flat_after = 0;
+  std::size_t valid = 0, before = 0, after_collapses = 0, after = 0, quads = 0, flat_before = 0, flat_after = 0;
   std::vector<double> distances;
   for(int trial = 0; trial < 10; ++trial)
   {
@@ -1603,10 +1604,15 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     auto distance_of = [&](const SQ::Quad_soup& s) { return SQ::compute_quad_mesh_quality_with_reference(quads_of(s), m).hausdorff_relative; };
     double distance = distance_of(soup);
     SQ::collapse_and_relax(soup, A.complex(), G, {}, distance, distance_of);   // as the pipeline does
+    const std::size_t collapsed = SQ::internal::inverted_quads(soup);
+    SQ::Quad_soup untangled = soup;   // and the untangling, as the pipeline does
+    if(SQ::untangle_quad_soup(untangled, A.complex(), G) > 0 && SQ::internal::inverted_quads(untangled) < collapsed &&
+       distance_of(untangled) <= 1.2 * distance)
+      soup = std::move(untangled);
     const Mesh q = quads_of(soup);
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
     BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.quads << " quads, flat border nodes " << flat << " → " << flat_nodes()
-                                << ", inverted " << inverted << " → " << Qm.inverted_quads << ", Hausdorff " << Qm.hausdorff_relative);
+                                << ", inverted " << inverted << " → " << collapsed << " → " << Qm.inverted_quads << ", Hausdorff " << Qm.hausdorff_relative);
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.manifold);
     BOOST_TEST(!Qm.closed);
@@ -1629,17 +1635,20 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
         BOOST_TEST(nearest < 1e-9, "trial " << trial << ": corner " << c << " at " << nearest);
       }
     before += inverted;
+    after_collapses += collapsed;
     after += Qm.inverted_quads;
     quads += Qm.quads;
     distances.push_back(Qm.hausdorff_relative);
   }
+  BOOST_TEST_MESSAGE("inverted " << before << " → " << after_collapses << " → " << after << " of " << quads);
   BOOST_TEST(valid >= 9u);
   BOOST_TEST(flat_before > 100u);
   BOOST_TEST(10 * flat_after <= flat_before, flat_after << " flat border nodes left of " << flat_before);
   BOOST_TEST(after <= before);
-  // (measured: 14 of 12 897; 17 before a node of one quad moved onto a square's corner next to it,
-  // 188 before the border nodes of one quad were removed)
-  BOOST_TEST(800 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
+  // (measured: 7 of 12 888, 11 without the untangling; 17 before a node of one quad moved onto a
+  // square's corner next to it, 188 before the border nodes of one quad were removed)
+  BOOST_TEST(after < after_collapses);
+  BOOST_TEST(1500 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
   std::sort(distances.begin(), distances.end());
   BOOST_TEST(distances[distances.size() / 2] < 0.01);
 }
