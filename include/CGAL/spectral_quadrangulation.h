@@ -1291,7 +1291,8 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   }
   // last, the quads still inverted untangled by moving the points around them together, kept
   // when fewer are inverted and the distance grows by a fifth at most (default call: gargoyle 3
-  // → 0, beetle 24 → 5, face.off 8 → 3, rocker-arm 1 → 0, flatmesh 1 → 0 and 1.14 → 0.32 %)
+  // → 0, beetle 24 → 5, face.off 8 → 3, mech-holes-shark 8 → 7, rocker-arm 1 → 0, flatmesh 1 → 0
+  // and 1.14 → 0.32 %)
   if(internal::inverted_quads(out) > 0)
   {
     Quad_soup untangled = out;

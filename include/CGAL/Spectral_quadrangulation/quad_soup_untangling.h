@@ -29,13 +29,13 @@ namespace Spectral_quadrangulation {
 /// grows without bound as a corner folds over, then, if that did not help, a penalty of the small
 /// corners alone (see the code). The step (a third of the point's mean edge, halved until the
 /// energy falls) goes back onto the input, not onto another sheet, nor over a crease, nor farther
-/// than 1.5 mean edges from where the point was on entry. 40 sweeps over the cluster; its new
-/// places are kept when its quads have fewer inverted ones and a worst quad no worse, or as many
-/// and a better worst one. Up to `rounds` rounds, until one keeps nothing. Why: the relaxation's
-/// searches move one point at a time to where its own worst quad is best; a quad squeezed
-/// between points that must move together (at a node of valence 6–7, along a hole's rim) stays
-/// folded (default call: gargoyle 3 inverted quads → 0, beetle 24 → 5, face.off 8 → 3, rocker-arm
-/// and flatmesh 1 → 0). The soup border's corners (turns over 30°), the points on a border that
+/// than 1.5 mean edges from where the point was on entry. 40 sweeps over the cluster; of the
+/// places they went through, the best is kept if its quads have fewer inverted ones than before
+/// and a worst quad no worse, or as many and a better worst one. Up to `rounds` rounds, until one
+/// keeps nothing. Why: the relaxation's searches move one point at a time to where its own worst
+/// quad is best; a quad squeezed between points that must move together (at a node of valence
+/// 6–7, along a hole's rim) stays folded (default call: gargoyle 3 inverted quads → 0, beetle
+/// 24 → 5, face.off 8 → 3, mech-holes-shark 8 → 7, rocker-arm and flatmesh 1 → 0). The soup border's corners (turns over 30°), the points on a border that
 /// is not a manifold's and on interior edges of `feature_polylines` (vertex paths of `complex`)
 /// stay. The connectivity is untouched. Returns the number of point moves kept.
 inline std::size_t untangle_quad_soup(Quad_soup& soup, const internal::Triangle_complex& complex,
@@ -222,30 +222,51 @@ inline std::size_t untangle_quad_soup(Quad_soup& soup, const internal::Triangle_
           worst = (std::min)(worst, J);
         }
       };
-      std::size_t count_before, count_after;
-      double worst_before, worst_after;
+      // fewer inverted quads and a worst one no worse, or as many and a better worst one
+      auto better = [](std::size_t count, double worst, std::size_t than_count, double than_worst) {
+        return (count < than_count && worst >= than_worst) || (count <= than_count && worst > than_worst);
+      };
+      std::size_t count_before;
+      double worst_before;
       score(count_before, worst_before);
       std::vector<std::pair<std::size_t, std::array<double, 3>>> old;
       for(std::size_t v : points) old.emplace_back(v, soup.points[v]);
-      for(int m = 0; m < 2; ++m)   // the two energies
-      {
-        smoothing = m == 0;
-        for(int sweep = 0; sweep < 40; ++sweep)
-          for(std::size_t v : points)
-            if(!fixed[v]) step(v);
-        score(count_after, worst_after);
-        if((count_after < count_before && worst_after >= worst_before) || (count_after <= count_before && worst_after > worst_before))
-        {
-          kept_any = true;
-          for(const auto& [v, x] : old) moved += soup.points[v] != x;
-          break;
-        }
-        for(const auto& [v, x] : old)
+      auto put_back = [&](const std::vector<std::pair<std::size_t, std::array<double, 3>>>& places) {
+        for(const auto& [v, x] : places)
         {
           soup.points[v] = x;
           point_normal[v] = normal_at(at(v));
         }
         for(std::size_t k : quads) renew_normal(k);
+      };
+      for(int m = 0; m < 2; ++m)   // the two energies
+      {
+        smoothing = m == 0;
+        // the best places the sweeps went through are kept (the energy and the scaled Jacobian
+        // differ, and a descent can pass a better state: mech-holes-shark 8 → 7)
+        std::size_t best_count = count_before;
+        double best_worst = worst_before;
+        std::vector<std::pair<std::size_t, std::array<double, 3>>> best;
+        for(int sweep = 0; sweep < 40; ++sweep)
+        {
+          for(std::size_t v : points)
+            if(!fixed[v]) step(v);
+          std::size_t count;
+          double worst;
+          score(count, worst);
+          if(!better(count, worst, best_count, best_worst)) continue;
+          best_count = count, best_worst = worst;
+          best.clear();
+          for(std::size_t v : points) best.emplace_back(v, soup.points[v]);
+        }
+        if(!best.empty())
+        {
+          put_back(best);
+          kept_any = true;
+          for(const auto& [v, x] : old) moved += soup.points[v] != x;
+          break;
+        }
+        put_back(old);
       }
     }
     if(!kept_any) break;
