@@ -86,6 +86,7 @@ struct Quadrangulation_report
   std::size_t collapsed_quads = 0;            ///< inverted quads removed by a diagonal collapse (collapse_inverted_quads)
   std::size_t fitted_points = 0;              ///< points moved to where quads and input were farthest apart (fit_quad_soup_to_input)
   std::size_t untangled_points = 0;           ///< point moves that untangled inverted quads (untangle_quad_soup)
+  std::size_t rotated_edges = 0;              ///< quad edges turned in their hexagon where they left the surface (rotate_far_edges)
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
   std::size_t feature_vertices_on_grid_lines = 0; ///< feature vertices the parameterization put on a grid line
   bool constrained = false;                   ///< the constrained eigenproblem was solved
@@ -1289,6 +1290,15 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
+  // still over 0.8 % of the diagonal off: the edges farther than 0.6 of that (a fan from a node
+  // of high valence cutting under a pocket) turned to another diagonal of their hexagon, the
+  // points around relaxed and drawn to the input again; kept when nearer the input with no more
+  // quads inverted, up to six rounds while that helps (rotate_and_relax; elephant 1.68 → 0.96 %, 194 → 220
+  // irregular vertices; not on nearer meshes: rocker-arm went 0.72 → 0.43 % but with 14 more)
+  if(distance_now > 0.008 * diagonal)
+    R.rotated_edges = rotate_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
+      return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
+    });
   // last, the quads still inverted untangled by moving the points around them together, kept
   // when fewer are inverted and the distance grows by a fifth at most (default call: gargoyle 3
   // → 0, beetle 24 → 5, face.off 8 → 3, mech-holes-shark 8 → 7, rocker-arm 1 → 0, flatmesh 1 → 0
@@ -1361,6 +1371,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.collapsed_quads += P.collapsed_quads;
   R.fitted_points += P.fitted_points;
   R.untangled_points += P.untangled_points;
+  R.rotated_edges += P.rotated_edges;
   R.refinements += P.refinements;
   R.feature_edges += P.feature_edges;
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;

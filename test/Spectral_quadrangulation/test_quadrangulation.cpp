@@ -1016,11 +1016,12 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
 {
   // the stress set at the sizes the pipeline asks for (a few hundred saddles, d = 3) instead of
   // the coarse layouts above, through the pipeline's last steps (collapse_and_relax,
-  // fit_quad_soup_to_input): no quad inverted, every corner's scaled Jacobian positive, eight
-  // layouts of ten or more within 1 % of the diagonal and none over 1.5 % (measured: 1.00 % and
-  // 1.03 % for the two over, 0.44–2.02 % before the fit; on the sphere of trial 8 the far place is
-  // a needle, two quads eight edges long from a node of valence 7 between grids of regular
-  // quads: a layout's patch squeezed, which no move of the points opens)
+  // fit_quad_soup_to_input, rotate_and_relax past 0.8 %): no quad inverted, every corner's scaled
+  // Jacobian positive, eight layouts of ten or more within 1 % of the diagonal and none over 1.5 %
+  // (measured: 0.25–1.0004 %, 0.44–2.02 % before the fit; on the sphere of trial 8 the far place
+  // was a needle, two quads eight edges long from a node of valence 7 between grids of regular
+  // quads, 1.03 % until the rotations turned it; trial 0's, 1.0004 %, is such a needle too, an edge
+  // of 6.8 mean edges whose rotations all leave worse quads)
   std::mt19937 rng(5);
   std::vector<double> distances;
   for(int trial = 0; trial < 10; ++trial)
@@ -1043,8 +1044,14 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
     SQ::Quad_soup fitted = soup;
     if(SQ::fit_quad_soup_to_input(fitted, A.complex(), G) > 0 && distance_of(fitted) < distance &&
        SQ::internal::inverted_quads(fitted) <= SQ::internal::inverted_quads(soup))
+    {
       soup = std::move(fitted);   // (kept as the pipeline keeps it)
+      distance = distance_of(soup);
+    }
+    std::size_t rotations = 0;
+    if(distance > 0.008) rotations = SQ::rotate_and_relax(soup, A.complex(), G, {}, distance, distance_of);   // as the pipeline does
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(quads_of(soup), m);
+    BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.hausdorff_relative << ", " << rotations << " rotations");
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.closed);
     BOOST_TEST(Qm.euler_characteristic == chi);
@@ -1290,6 +1297,61 @@ BOOST_AUTO_TEST_CASE(relaxation_searches_where_smoothing_cannot)
   BOOST_TEST(Qm.scaled_jacobian_min > 0);
   BOOST_TEST(soup.points[i][0] > soup.points[e2][0]);   // i went right of e2
   for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
+}
+
+BOOST_AUTO_TEST_CASE(rotation_turns_an_edge_off_a_valley)
+{
+  // A valley z = −k (v − u/2)² (u, v: coordinates about the square's centre, over s) and two quads
+  // of a regular hexagon a, c2, d2, b, c1, d1 (its corners on the input) sharing the edge a–b,
+  // which crosses the valley k below its bottom; of the hexagon's other diagonals, d2–d1 runs along
+  // the bottom and c2–c1 crosses it. rotate_far_edges() turns a–b into d2–d1: two quads with the same
+  // points and χ, none inverted, the new edge on the input, the hexagon's corners flagged; a nearer
+  // threshold than the edge's distance leaves the quads be
+  const int N = 60;
+  const double s = 0.8, k = 0.3 * s, cx = pi / 2, cy = pi / 2;
+  Mesh m = planar_grid(N, N, pi, pi);
+  auto valley = [&](double x, double y) { const double u = (x - cx) / s, v = (y - cy) / s; return -k * CGAL::square(v - u / 2); };
+  for(auto v : m.vertices()) m.point(v) = Point(m.point(v).x(), m.point(v).y(), valley(m.point(v).x(), m.point(v).y()));
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  const auto G = SQ::make_layout_geometry(m);
+  SQ::Quad_soup soup;
+  auto at = [&](double u, double v) {
+    soup.points.push_back({cx + s * u, cy + s * v, valley(cx + s * u, cy + s * v)});
+    return soup.points.size() - 1;
+  };
+  const std::size_t a = at(0, -1), c2 = at(1, -0.5), d2 = at(1, 0.5), b = at(0, 1), c1 = at(-1, 0.5), d1 = at(-1, -0.5);
+  soup.quads = {{a, b, c1, d1}, {b, a, c2, d2}};
+  const Mesh before = quads_of(soup);
+  auto edge_distance = [&](std::size_t i, std::size_t j) {
+    const auto& p = soup.points[i];
+    const auto& q = soup.points[j];
+    const double x = 0.5 * (p[0] + q[0]), y = 0.5 * (p[1] + q[1]), z = 0.5 * (p[2] + q[2]);
+    return std::abs(z - valley(x, y));   // vertically: an upper bound of the distance
+  };
+  BOOST_TEST_REQUIRE(edge_distance(a, b) > 0.9 * k);
+  BOOST_TEST_REQUIRE(SQ::compute_quad_mesh_quality(before).inverted_quads == 0u);
+  SQ::Quad_soup kept = soup;
+  BOOST_TEST(SQ::rotate_far_edges(kept, A.complex(), G, {}, 2 * k) == 0u);   // nothing that far
+  BOOST_TEST((kept.quads == soup.quads));
+  std::vector<char> changed;
+  BOOST_TEST(SQ::rotate_far_edges(soup, A.complex(), G, {}, 0.1 * k, &changed) == 2u);
+  auto has_edge = [&](std::size_t i, std::size_t j) {
+    for(const auto& q : soup.quads)
+      for(int c = 0; c < 4; ++c)
+        if(std::minmax(q[c], q[(c + 1) % 4]) == std::minmax(i, j)) return true;
+    return false;
+  };
+  BOOST_TEST(!has_edge(a, b));
+  BOOST_TEST(has_edge(d1, d2));
+  BOOST_TEST(edge_distance(d1, d2) < 1e-3 * k);
+  const Mesh after = quads_of(soup);
+  const auto Qm = SQ::compute_quad_mesh_quality(after);
+  BOOST_TEST(Qm.quads == 2u);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(Qm.euler_characteristic == SQ::compute_quad_mesh_quality(before).euler_characteristic);
+  BOOST_TEST(Qm.manifold);
+  BOOST_TEST_REQUIRE(changed.size() == soup.points.size());
+  for(std::size_t v : {a, b, c1, c2, d1, d2}) BOOST_TEST(changed[v] == 1);
 }
 
 BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_peak)
@@ -1564,12 +1626,12 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
 {
   // The stress set with a border at the pipeline's sizes (16 modes, a few hundred saddles, d = 3)
   // on a square and a hemisphere, through the pipeline's steps (the border nodes of one quad away
-  // from the corners removed; collapse_and_relax, untangle_quad_soup): nearly every atlas valid,
+  // from the corners removed; collapse_and_relax, the fit, rotate_and_relax, untangle_quad_soup): nearly every atlas valid,
   // no layout border node of one quad left but at a corner or a few where a side would bend, the
   // output pure quads, a manifold disk (χ = 1) whose border lies on the input's and keeps the
-  // square's corners, near the input, its border edges evenly spread on the jagged hemisphere
-  // border, and under one quad in 1500 inverted over the set, the untangling leaving fewer than
-  // the collapses
+  // square's corners, within 1 % of the input (after the fit and the rotations), its border edges
+  // evenly spread on the jagged hemisphere border, and under one quad in 1500 inverted over the
+  // set, the untangling leaving fewer than the collapses
   // (issue 5 asks for none; before the removal of those border nodes 1–3 % were left, every one
   // on the squares at such a node, a 180° corner no move or collapse opens)
   std::mt19937 rng(5);
@@ -1605,6 +1667,15 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     double distance = distance_of(soup);
     SQ::collapse_and_relax(soup, A.complex(), G, {}, distance, distance_of);   // as the pipeline does
     const std::size_t collapsed = SQ::internal::inverted_quads(soup);
+    SQ::Quad_soup fitted = soup;   // the fit and the rotations, as the pipeline does
+    if(SQ::fit_quad_soup_to_input(fitted, A.complex(), G) > 0 && distance_of(fitted) < distance &&
+       SQ::internal::inverted_quads(fitted) <= collapsed)
+    {
+      soup = std::move(fitted);
+      distance = distance_of(soup);
+    }
+    std::size_t rotations = 0;
+    if(distance > 0.008) rotations = SQ::rotate_and_relax(soup, A.complex(), G, {}, distance, distance_of);
     SQ::Quad_soup untangled = soup;   // and the untangling, as the pipeline does
     if(SQ::untangle_quad_soup(untangled, A.complex(), G) > 0 && SQ::internal::inverted_quads(untangled) < collapsed &&
        distance_of(untangled) <= 1.2 * distance)
@@ -1612,7 +1683,8 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     const Mesh q = quads_of(soup);
     const auto Qm = SQ::compute_quad_mesh_quality_with_reference(q, m);
     BOOST_TEST_MESSAGE("trial " << trial << ": " << Qm.quads << " quads, flat border nodes " << flat << " → " << flat_nodes()
-                                << ", inverted " << inverted << " → " << collapsed << " → " << Qm.inverted_quads << ", Hausdorff " << Qm.hausdorff_relative);
+                                << ", inverted " << inverted << " → " << collapsed << " → " << Qm.inverted_quads << ", Hausdorff " << Qm.hausdorff_relative
+                                << ", " << rotations << " rotations");
     BOOST_TEST(Qm.faces == Qm.quads);
     BOOST_TEST(Qm.manifold);
     BOOST_TEST(!Qm.closed);
@@ -1649,8 +1721,10 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   // square's corner next to it, 188 before the border nodes of one quad were removed)
   BOOST_TEST(after < after_collapses);
   BOOST_TEST(1500 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
+  // every one within issue 5's 1 % of the diagonal (the hemisphere's trial 3 was 1.65 % without
+  // the fit and the rotations, 0.62 % with them; the squares lie on their plane)
   std::sort(distances.begin(), distances.end());
-  BOOST_TEST(distances[distances.size() / 2] < 0.01);
+  BOOST_TEST(distances.back() < 0.01, "the farthest at " << distances.back());
 }
 
 BOOST_AUTO_TEST_CASE(atlas_refusals_are_named)
@@ -2151,13 +2225,15 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
       BOOST_TEST(Qm.hausdorff_relative < 0.01);   // 1.07 % before the fit moved border points too
     }
     // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next
-    // candidates are taken through the chain and the nearest kept
+    // candidates are taken through the chain and the nearest kept; the long edges from its nodes
+    // of valence 8 that cut under the mouth are turned (1.68 % before the rotations)
     if(std::string(name) == "elephant")
     {
       BOOST_TEST(R.alternatives_tried >= 1u);
       BOOST_TEST(Qm.inverted_quads == 0u);
-      BOOST_TEST(Qm.hausdorff_relative < 0.05);
-      BOOST_TEST(R.vertex_distance < 0.05);
+      BOOST_TEST(R.rotated_edges > 0u);
+      BOOST_TEST(Qm.hausdorff_relative < 0.01);
+      BOOST_TEST(R.vertex_distance < 0.01);
     }
   }
 }

@@ -1950,6 +1950,186 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   return moves;
 }
 
+/// Rotates the interior edges of `soup` that run farther than `far` from the input (samples at a
+/// quarter, half and three quarters) to another diagonal of the hexagon their two quads make:
+/// quads (a, b, c1, d1) and (b, a, c2, d2) become (c2, d2, b, c1) and (c1, d1, a, c2), or
+/// (d2, b, c1, d1) and (d1, a, c2, d2). The one whose new edge is nearest the input is taken when
+/// it is under three quarters of the old edge's distance, the new quads' halves are no farther than
+/// the old edge, no edge joins its ends already, neither end gets over 6 quads, and the new quads'
+/// worst scaled Jacobian is over min(the old pair's, 0.1) (the relaxation after evens them; with
+/// 0.3, elephant stayed at 1.22 %). Why: from a node of high valence a fan of
+/// long edges cuts under a concave pocket (default call: elephant's mouth, an edge 3.3 mean edges
+/// long from a node of 8 quads, 1.7 % of the diagonal off the surface), and no move of its ends
+/// brings it back; the other diagonal runs along the pocket. The cost: each rotation moves a
+/// quad from the edge's ends to the new one's, so irregular vertices mostly grow by two. Edges at
+/// points that stay (`Soup_on_input`: borders that do not slide, interior feature lines) are left;
+/// an edge along a layout side may turn (the node's fan is made of them), so `side_points` is a
+/// polyline through the output's points there, not a path of its edges. Pure quads, the same
+/// points, V, E and F: χ is kept. One rotation per quad a call; `changed_points` (when given)
+/// flags the hexagons' corners, which the caller relaxes. Returns the quads changed (twice the
+/// rotations).
+inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                                    const std::vector<std::vector<std::size_t>>& feature_polylines, double far,
+                                    std::vector<char>* changed_points = nullptr)
+{
+  if(geometry.point.empty() || soup.quads.empty() || !(far > 0)) return 0;
+  typedef internal::Soup_on_input::K K;
+  typedef K::Point_3 P;
+  typedef std::pair<std::size_t, std::size_t> Edge;
+  const internal::Soup_on_input on(soup, complex, geometry, feature_polylines);
+  auto at = [&](std::size_t v) { return P(soup.points[v][0], soup.points[v][1], soup.points[v][2]); };
+  auto distance = [&](const P& x) { return std::sqrt(on.input_tree.squared_distance(x)); };
+  auto edge_distance = [&](std::size_t a, std::size_t b) {
+    double m = 0;
+    for(double t : {0.25, 0.5, 0.75}) m = (std::max)(m, distance(at(a) + t * (at(b) - at(a))));
+    return m;
+  };
+  std::map<Edge, std::vector<std::size_t>> edge_quads;
+  for(std::size_t k = 0; k < soup.quads.size(); ++k)
+    for(int j = 0; j < 4; ++j) edge_quads[std::minmax(soup.quads[k][j], soup.quads[k][(j + 1) % 4])].push_back(k);
+  std::vector<std::size_t> valence(soup.points.size(), 0);
+  for(const auto& q : soup.quads)
+    for(std::size_t v : q) ++valence[v];
+  std::vector<std::pair<double, Edge>> far_edges;
+  for(const auto& [e, quads] : edge_quads)
+  {
+    if(quads.size() != 2 || on.stays[e.first] || on.stays[e.second]) continue;
+    const double d = edge_distance(e.first, e.second);
+    if(d > far) far_edges.push_back({d, e});
+  }
+  std::sort(far_edges.begin(), far_edges.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+  std::vector<char> touched(soup.quads.size(), 0);
+  std::size_t changed = 0;
+  for(const auto& [old_distance, e] : far_edges)
+  {
+    const std::vector<std::size_t>& quads = edge_quads[e];
+    const std::size_t k1 = quads[0], k2 = quads[1];
+    if(touched[k1] || touched[k2]) continue;
+    // q1 runs a → b, q2 b → a (both counter-clockwise)
+    auto starting = [&](std::size_t k, std::size_t a, std::size_t b) {
+      std::array<std::size_t, 4> q = soup.quads[k];
+      for(int r = 0; r < 4 && !(q[0] == a && q[1] == b); ++r) std::rotate(q.begin(), q.begin() + 1, q.end());
+      return q;
+    };
+    std::array<std::size_t, 4> q1 = starting(k1, e.first, e.second), q2 = starting(k2, e.second, e.first);
+    if(!(q1[0] == e.first && q1[1] == e.second))
+    {
+      q1 = starting(k1, e.second, e.first);
+      q2 = starting(k2, e.first, e.second);
+    }
+    if(q1[1] != q2[0] || q1[0] != q2[1]) continue;   // not two consistently oriented quads
+    // the hexagon, counter-clockwise: a, c2, d2, b, c1, d1
+    const std::array<std::size_t, 6> h = {q1[0], q2[2], q2[3], q1[1], q1[2], q1[3]};
+    std::array<std::size_t, 6> sorted = h;
+    std::sort(sorted.begin(), sorted.end());
+    if(std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;   // the quads share more than the edge
+    const std::array<double, 3> n1 = soup.quad_normal.size() == soup.quads.size() ? soup.quad_normal[k1] : std::array<double, 3>{0, 0, 0};
+    const std::array<double, 3> n2 = soup.quad_normal.size() == soup.quads.size() ? soup.quad_normal[k2] : std::array<double, 3>{0, 0, 0};
+    const double old_worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
+    const std::array<std::size_t, 4> old1 = soup.quads[k1], old2 = soup.quads[k2];
+    double best = 0.75 * old_distance;
+    int chosen = -1;
+    for(int r = 1; r <= 2; ++r)
+    {
+      const std::size_t u = h[std::size_t(r)], w = h[std::size_t(r + 3)];
+      if(u == w || edge_quads.count(std::minmax(u, w)) || valence[u] >= 6 || valence[w] >= 6) continue;
+      const double d = edge_distance(u, w);
+      if(!(d < best)) continue;
+      soup.quads[k1] = {h[std::size_t(r)], h[std::size_t(r + 1)], h[std::size_t(r + 2)], h[std::size_t(r + 3)]};
+      soup.quads[k2] = {h[std::size_t(r + 3)], h[std::size_t((r + 4) % 6)], h[std::size_t((r + 5) % 6)], h[std::size_t(r)]};
+      if(soup.quad_normal.size() == soup.quads.size())
+        soup.quad_normal[k1] = soup.quad_normal[k2] = {n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]};
+      const double worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
+      bool near = true;
+      for(std::size_t k : {k1, k2})
+      {
+        const auto& q = soup.quads[k];
+        near = near && distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]))) < old_distance &&
+               distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))) < old_distance &&
+               distance(CGAL::centroid(at(q[1]), at(q[2]), at(q[3]))) < old_distance &&
+               distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[3]))) < old_distance;
+      }
+      if(near && worst > (std::min)(old_worst, 0.1))
+      {
+        best = d;
+        chosen = r;
+      }
+      soup.quads[k1] = old1;
+      soup.quads[k2] = old2;
+      if(soup.quad_normal.size() == soup.quads.size())
+      {
+        soup.quad_normal[k1] = n1;
+        soup.quad_normal[k2] = n2;
+      }
+    }
+    if(chosen < 0) continue;
+    const std::size_t r = std::size_t(chosen);
+    soup.quads[k1] = {h[r], h[r + 1], h[r + 2], h[r + 3]};
+    soup.quads[k2] = {h[r + 3], h[(r + 4) % 6], h[(r + 5) % 6], h[r]};
+    if(soup.quad_normal.size() == soup.quads.size())
+      soup.quad_normal[k1] = soup.quad_normal[k2] = {n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]};
+    --valence[e.first];
+    --valence[e.second];
+    ++valence[h[r]];
+    ++valence[h[r + 3]];
+    // the edge maps: the old diagonal goes, the new one comes; the hexagon's sides change quads
+    edge_quads.erase(e);
+    for(int j = 0; j < 6; ++j)
+    {
+      std::vector<std::size_t>& at_edge = edge_quads[std::minmax(h[std::size_t(j)], h[std::size_t(j + 1) % 6])];
+      for(std::size_t& k : at_edge)
+        if(k == k1 || k == k2)
+        {
+          const auto& q = soup.quads[k1];
+          const bool in_k1 = std::find(q.begin(), q.end(), h[std::size_t(j)]) != q.end() && std::find(q.begin(), q.end(), h[std::size_t(j + 1) % 6]) != q.end();
+          k = in_k1 ? k1 : k2;
+        }
+    }
+    edge_quads[std::minmax(h[r], h[r + 3])] = {k1, k2};
+    touched[k1] = touched[k2] = 1;
+    if(changed_points)
+    {
+      changed_points->resize(soup.points.size(), 0);
+      for(std::size_t v : h) (*changed_points)[v] = 1;
+    }
+    changed += 2;
+  }
+  return changed;
+}
+
+/// Up to `rounds` rounds of rotate_far_edges() on `soup` for the edges farther than `share` of
+/// `distance` (the soup's distance to the input on entry and on return, `distance_of(soup)` as the
+/// caller measures it), each followed by relax_quad_soup() over the points of the rotated quads and
+/// their ring and fit_quad_soup_to_input(); a round is kept when the soup is nearer the input and no
+/// more of its quads are inverted, and the first that is not ends it. Returns the rotations kept.
+template <class Distance>
+std::size_t rotate_and_relax(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                             const std::vector<std::vector<std::size_t>>& feature_polylines, double& distance,
+                             const Distance& distance_of, int rounds = 6, double share = 0.6)
+{
+  std::size_t rotations = 0;
+  for(int round = 0; round < rounds; ++round)
+  {
+    Quad_soup rotated = soup;
+    std::vector<char> changed;
+    const std::size_t n = rotate_far_edges(rotated, complex, geometry, feature_polylines, share * distance, &changed);
+    if(n == 0) break;
+    changed.resize(rotated.points.size(), 0);
+    std::vector<char> ring(changed);
+    for(const auto& q : rotated.quads)
+      if(changed[q[0]] || changed[q[1]] || changed[q[2]] || changed[q[3]])
+        for(std::size_t v : q) ring[v] = 1;
+    relax_quad_soup(rotated, complex, geometry, 3, 17, feature_polylines, ring);
+    fit_quad_soup_to_input(rotated, complex, geometry, feature_polylines);
+    const double d = distance_of(rotated);
+    if(!(d < distance) || internal::inverted_quads(rotated) > internal::inverted_quads(soup)) break;
+    soup = std::move(rotated);
+    distance = d;
+    rotations += n / 2;
+  }
+  return rotations;
+}
+
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{vertex_point_map} the output's points; default: its `vertex_point` map.\cgalParamNEnd
