@@ -1953,8 +1953,9 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
 /// Rotates the interior edges of `soup` that run farther than `far` from the input (samples at a
 /// quarter, half and three quarters) to another diagonal of the hexagon their two quads make:
 /// quads (a, b, c1, d1) and (b, a, c2, d2) become (c2, d2, b, c1) and (c1, d1, a, c2), or
-/// (d2, b, c1, d1) and (d1, a, c2, d2). The one whose new edge is nearest the input is taken when
-/// it is under three quarters of the old edge's distance, the new quads' halves are no farther than
+/// (d2, b, c1, d1) and (d1, a, c2, d2). Of those whose new edge is under three quarters of the old
+/// edge's distance from the input, the one leaving the fewest irregular vertices is taken (then the
+/// nearer), when the new quads' halves are no farther than
 /// the old edge, no edge joins its ends already, neither end gets over 6 quads, and the new quads'
 /// worst scaled Jacobian is over min(the old pair's, 0.1) (the relaxation after evens them; with
 /// 0.3, elephant stayed at 1.22 %). Why: from a node of high valence a fan of
@@ -1990,10 +1991,19 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
   std::vector<std::size_t> valence(soup.points.size(), 0);
   for(const auto& q : soup.quads)
     for(std::size_t v : q) ++valence[v];
+  // a sample of an edge is no farther from the input than half the edge plus its ends' distance:
+  // most edges need no search
+  std::vector<double> point_distance(soup.points.size(), -1.);
+  auto distance_of_point = [&](std::size_t v) {
+    if(point_distance[v] < 0) point_distance[v] = distance(at(v));
+    return point_distance[v];
+  };
   std::vector<std::pair<double, Edge>> far_edges;
   for(const auto& [e, quads] : edge_quads)
   {
     if(quads.size() != 2 || on.stays[e.first] || on.stays[e.second]) continue;
+    const double half = 0.5 * std::sqrt(CGAL::squared_distance(at(e.first), at(e.second)));
+    if(half + (std::max)(distance_of_point(e.first), distance_of_point(e.second)) <= far) continue;
     const double d = edge_distance(e.first, e.second);
     if(d > far) far_edges.push_back({d, e});
   }
@@ -2027,14 +2037,19 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
     const std::array<double, 3> n2 = soup.quad_normal.size() == soup.quads.size() ? soup.quad_normal[k2] : std::array<double, 3>{0, 0, 0};
     const double old_worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
     const std::array<std::size_t, 4> old1 = soup.quads[k1], old2 = soup.quads[k2];
+    // of the two, the one that leaves fewer irregular vertices, then the nearer
+    auto off_four = [](std::size_t n) { return n > 4 ? n - 4 : 4 - n; };
     double best = 0.75 * old_distance;
+    std::size_t best_irregularity = std::numeric_limits<std::size_t>::max();
     int chosen = -1;
     for(int r = 1; r <= 2; ++r)
     {
       const std::size_t u = h[std::size_t(r)], w = h[std::size_t(r + 3)];
       if(u == w || edge_quads.count(std::minmax(u, w)) || valence[u] >= 6 || valence[w] >= 6) continue;
       const double d = edge_distance(u, w);
-      if(!(d < best)) continue;
+      const std::size_t irregularity = off_four(valence[u] + 1) + off_four(valence[w] + 1) + off_four(valence[e.first] - 1) +
+                                       off_four(valence[e.second] - 1);
+      if(!(d < 0.75 * old_distance) || irregularity > best_irregularity || (irregularity == best_irregularity && !(d < best))) continue;
       soup.quads[k1] = {h[std::size_t(r)], h[std::size_t(r + 1)], h[std::size_t(r + 2)], h[std::size_t(r + 3)]};
       soup.quads[k2] = {h[std::size_t(r + 3)], h[std::size_t((r + 4) % 6)], h[std::size_t((r + 5) % 6)], h[std::size_t(r)]};
       if(soup.quad_normal.size() == soup.quads.size())
@@ -2052,6 +2067,7 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
       if(near && worst > (std::min)(old_worst, 0.1))
       {
         best = d;
+        best_irregularity = irregularity;
         chosen = r;
       }
       soup.quads[k1] = old1;
