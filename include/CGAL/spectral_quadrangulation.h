@@ -1290,12 +1290,15 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
-  // still over 0.8 % of the diagonal off: the edges farther than 0.6 of that (a fan from a node
+  // still over 0.9 % of the diagonal off (as measured here; CGAL's approximate Hausdorff distance
+  // of the output is up to 1.4 times that): the edges farther than 0.6 of that (a fan from a node
   // of high valence cutting under a pocket) turned to another diagonal of their hexagon, the
   // points around relaxed and drawn to the input again; kept when nearer the input with no more
-  // quads inverted, up to six rounds while that helps (rotate_and_relax; elephant 1.68 → 0.96 %, 194 → 220
-  // irregular vertices; not on nearer meshes: rocker-arm went 0.72 → 0.43 % but with 14 more)
-  if(distance_now > 0.008 * diagonal)
+  // quads inverted, up to six rounds while that helps (rotate_and_relax; elephant 1.68 → 0.96 %,
+  // 194 → 220 irregular vertices). Not on nearer meshes: rocker-arm went 0.72 → 0.43 % with 14
+  // more irregular vertices, and bunny00 (0.86 % here) 0.88 → 0.63 % but its extraction took
+  // 2.4 times as long, each round fitting the whole soup again
+  if(distance_now > 0.009 * diagonal)
     R.rotated_edges = rotate_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
       return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
     });

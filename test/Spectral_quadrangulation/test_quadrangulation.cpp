@@ -1017,11 +1017,10 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
   // the stress set at the sizes the pipeline asks for (a few hundred saddles, d = 3) instead of
   // the coarse layouts above, through the pipeline's last steps (collapse_and_relax,
   // fit_quad_soup_to_input, rotate_and_relax past 0.8 %): no quad inverted, every corner's scaled
-  // Jacobian positive, eight layouts of ten or more within 1 % of the diagonal and none over 1.5 %
-  // (measured: 0.25–1.0004 %, 0.44–2.02 % before the fit; on the sphere of trial 8 the far place
-  // was a needle, two quads eight edges long from a node of valence 7 between grids of regular
-  // quads, 1.03 % until the rotations turned it; trial 0's, 1.0004 %, is such a needle too, an edge
-  // of 6.8 mean edges whose rotations all leave worse quads)
+  // Jacobian positive, every layout within issue 5's 1 % of the diagonal (0.44–2.02 % before the
+  // fit; 1.00–1.03 % on two before the rotations: on the spheres of trials 0 and 8 the far place is
+  // a needle, two quads 6–8 edges long from a node of valence 7 between grids of regular quads,
+  // whose rotations start inverted in trial 0 and are opened by the relaxation)
   std::mt19937 rng(5);
   std::vector<double> distances;
   for(int trial = 0; trial < 10; ++trial)
@@ -1062,8 +1061,7 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_have_no_inverted_quad)
   std::sort(distances.begin(), distances.end());
   BOOST_TEST_MESSAGE("fine random fields: Hausdorff from " << distances.front() << " to " << distances.back());
   BOOST_TEST_REQUIRE(distances.size() == 10u);
-  BOOST_TEST(distances[7] < 0.01);
-  BOOST_TEST(distances.back() < 0.015);
+  BOOST_TEST(distances.back() < 0.01, "the farthest at " << distances.back());
 }
 
 BOOST_AUTO_TEST_CASE(square_with_border_is_a_grid)

@@ -1957,8 +1957,8 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
 /// edge's distance from the input, the one leaving the fewest irregular vertices is taken (then the
 /// nearer), when the new quads' halves are no farther than
 /// the old edge, no edge joins its ends already, neither end gets over 6 quads, and the new quads'
-/// worst scaled Jacobian is over min(the old pair's, 0.1) (the relaxation after evens them; with
-/// 0.3, elephant stayed at 1.22 %). Why: from a node of high valence a fan of
+/// worst scaled Jacobian is over min(the old pair's, `quality`) (the relaxation after evens them;
+/// with 0.3, elephant stayed at 1.22 %). Why: from a node of high valence a fan of
 /// long edges cuts under a concave pocket (default call: elephant's mouth, an edge 3.3 mean edges
 /// long from a node of 8 quads, 1.7 % of the diagonal off the surface), and no move of its ends
 /// brings it back; the other diagonal runs along the pocket. The cost: each rotation moves a
@@ -1971,7 +1971,7 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
 /// rotations).
 inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                                     const std::vector<std::vector<std::size_t>>& feature_polylines, double far,
-                                    std::vector<char>* changed_points = nullptr)
+                                    std::vector<char>* changed_points = nullptr, double quality = 0.1)
 {
   if(geometry.point.empty() || soup.quads.empty() || !(far > 0)) return 0;
   typedef internal::Soup_on_input::K K;
@@ -2064,7 +2064,7 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
                distance(CGAL::centroid(at(q[1]), at(q[2]), at(q[3]))) < old_distance &&
                distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[3]))) < old_distance;
       }
-      if(near && worst > (std::min)(old_worst, 0.1))
+      if(near && worst > (std::min)(old_worst, quality))
       {
         best = d;
         best_irregularity = irregularity;
@@ -2117,19 +2117,24 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
 /// `distance` (the soup's distance to the input on entry and on return, `distance_of(soup)` as the
 /// caller measures it), each followed by relax_quad_soup() over the points of the rotated quads and
 /// their ring and fit_quad_soup_to_input(); a round is kept when the soup is nearer the input and no
-/// more of its quads are inverted, and the first that is not ends it. Returns the rotations kept.
+/// more of its quads are inverted. Two passes: rotations whose quads are over a scaled Jacobian of
+/// 0.1 (or their old one) until a round is not kept or has nothing to turn, then rounds that also
+/// take rotations down to −0.5, which the relaxation opens (a needle of two quads 6.8 mean edges
+/// long from a node of valence 7 on a sphere of the stress set: every rotation's quads start
+/// inverted, 1.0004 → 0.48 %; elephant is better without them, so they come second). Returns
+/// the rotations kept.
 template <class Distance>
 std::size_t rotate_and_relax(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                              const std::vector<std::vector<std::size_t>>& feature_polylines, double& distance,
                              const Distance& distance_of, int rounds = 6, double share = 0.6)
 {
   std::size_t rotations = 0;
-  for(int round = 0; round < rounds; ++round)
+  for(int round = 0, pass = 0; round < rounds && pass < 2; ++round)
   {
     Quad_soup rotated = soup;
     std::vector<char> changed;
-    const std::size_t n = rotate_far_edges(rotated, complex, geometry, feature_polylines, share * distance, &changed);
-    if(n == 0) break;
+    const std::size_t n = rotate_far_edges(rotated, complex, geometry, feature_polylines, share * distance, &changed, pass == 0 ? 0.1 : -0.5);
+    if(n == 0) { ++pass; continue; }
     changed.resize(rotated.points.size(), 0);
     std::vector<char> ring(changed);
     for(const auto& q : rotated.quads)
@@ -2138,7 +2143,7 @@ std::size_t rotate_and_relax(Quad_soup& soup, const internal::Triangle_complex& 
     relax_quad_soup(rotated, complex, geometry, 3, 17, feature_polylines, ring);
     fit_quad_soup_to_input(rotated, complex, geometry, feature_polylines);
     const double d = distance_of(rotated);
-    if(!(d < distance) || internal::inverted_quads(rotated) > internal::inverted_quads(soup)) break;
+    if(!(d < distance) || internal::inverted_quads(rotated) > internal::inverted_quads(soup)) { ++pass; continue; }
     soup = std::move(rotated);
     distance = d;
     rotations += n / 2;
