@@ -2190,9 +2190,11 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     if(std::string(name) == "cow")
     {
       BOOST_TEST(R.thin_part_extrema > 0u);
-      BOOST_TEST(Qm.inverted_quads <= 2u, Qm.inverted_quads);   // 6 before the collapses
+      // (and since the fit moves a corner together with its quads' points, the cap of small quads
+      // over a hoof no longer folds: 1.60 % and one inverted quad before)
+      BOOST_TEST(Qm.inverted_quads == 0u, Qm.inverted_quads);   // 6 before the collapses
       BOOST_TEST(R.vertex_distance < 0.02);
-      BOOST_TEST(Qm.hausdorff_relative < 0.02);   // 2.7 % before the fit to the input
+      BOOST_TEST(Qm.hausdorff_relative < 0.0125);   // 2.7 % before the fit to the input
     }
     // knot1: its nodes of valence six and more left long edges cutting under the tube (2.9 %)
     // until the relaxation repaired stretched quads too

@@ -1691,7 +1691,11 @@ private:
 /// way, around it (its quads' samples; the input vertices nearest its quads and theirs, to its
 /// quads and theirs) goes down, and its worst quad stays valid and over min(its value, 0.2); a point
 /// on the soup's border slides along the input border instead, and a corner of the soup's border
-/// (a turn over 30°) moves only onto an input border vertex within an edge of it.
+/// (a turn over 30°) moves only onto an input border vertex within an edge of it. When an input
+/// vertex draws an interior corner and no single move is kept, the corner moves together with the
+/// other points of its quads, those half as far, each back onto the input, kept on the same terms
+/// over all the quads they touch (a cap of small quads over a tip, folded by a single corner
+/// drawn down: cow 1.60 % → 1.17 %, its one inverted quad gone).
 /// Why: the grid's points lie on the input, but a quad whose corners miss a tip, a crease or a
 /// concave pocket cuts it off or bridges it, by up to a quad edge; the smoothing of
 /// relax_quad_soup() rounds such places further (default call: fandisk 1.76 % → 0.72 % of the
@@ -1831,6 +1835,61 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
       return a.distance > b.distance || (a.distance == b.distance && a.key < b.key);
     });
     std::vector<char> touched(nq, 0);   // quads near a move of this round: their figures are old
+    // moves corner c by `shift` and the other points of its quads (`group_quads`, their points'
+    // quads) by half of it, each onto the input; kept as a single move is (the worst scaled
+    // Jacobian of the quads moved, the largest distance around them); `wide`: their neighbours
+    auto move_group = [&](std::size_t c, const Vec& shift, const std::vector<std::size_t>& group_quads,
+                          std::vector<std::size_t>& wide, std::vector<std::size_t>& looked_at) {
+      std::vector<std::size_t> group;
+      for(std::size_t k : quads_at[c]) group.insert(group.end(), soup.quads[k].begin(), soup.quads[k].end());
+      std::sort(group.begin(), group.end());
+      group.erase(std::unique(group.begin(), group.end()), group.end());
+      for(std::size_t p : group)
+        if(fixed[p] || !along[p].empty() || corner[p]) return false;
+      std::vector<std::size_t> w;
+      for(std::size_t k : group_quads)
+        for(std::size_t p : soup.quads[k]) w.insert(w.end(), quads_at[p].begin(), quads_at[p].end());
+      std::sort(w.begin(), w.end());
+      w.erase(std::unique(w.begin(), w.end()), w.end());
+      looked_at.insert(looked_at.end(), w.begin(), w.end());
+      for(std::size_t k : w)
+        if(touched[k]) return false;
+      double worst_before = 1, before = 0;
+      for(std::size_t k : group_quads)
+        worst_before = (std::min)(worst_before, internal::quad_scaled_jacobian(soup, k)), before = (std::max)(before, quad_far[k]);
+      std::vector<std::size_t> nearby;
+      for(std::size_t k : w) nearby.insert(nearby.end(), nearest_to[k].begin(), nearest_to[k].end());
+      for(std::size_t v : nearby) before = (std::max)(before, vertex_far[v]);
+      std::vector<std::array<double, 3>> old(group.size());
+      std::vector<Vec> old_normal(group.size());
+      for(std::size_t i = 0; i < group.size(); ++i) old[i] = soup.points[group[i]], old_normal[i] = point_normal[group[i]];
+      for(double scale : {1.0, 0.5})
+      {
+        for(std::size_t i = 0; i < group.size(); ++i)
+        {
+          const P y = input_tree.closest_point_and_index(at(group[i]) + (group[i] == c ? scale : 0.5 * scale) * shift).first;
+          soup.points[group[i]] = {y.x(), y.y(), y.z()};
+          point_normal[group[i]] = normal_at(y);
+        }
+        for(std::size_t k : group_quads) renew_normal(k);
+        double worst = 1;
+        for(std::size_t k : group_quads) worst = (std::min)(worst, internal::quad_scaled_jacobian(soup, k));
+        bool kept = worst > 0 && worst >= (std::min)(worst_before, min_jacobian);
+        double after = 0;
+        for(std::size_t k : group_quads)
+          if(kept) kept = (after = (std::max)(after, quad_distance(k))) < before;
+        for(std::size_t i = 0; kept && i < nearby.size(); ++i)
+        {
+          double d = std::numeric_limits<double>::infinity();
+          for(std::size_t k : w) d = (std::min)(d, to_quad(vertex(nearby[i]), k));
+          kept = (after = (std::max)(after, d)) < before;
+        }
+        if(kept) { wide = std::move(w); return true; }
+        for(std::size_t i = 0; i < group.size(); ++i) soup.points[group[i]] = old[i], point_normal[group[i]] = old_normal[i];
+        for(std::size_t k : group_quads) renew_normal(k);
+      }
+      return false;
+    };
     std::size_t round_moves = 0;
     for(const Wish& w : wishes)
     {
@@ -1931,10 +1990,16 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
           point_normal[c] = old_normal;
           for(std::size_t k : quads_at[c]) renew_normal(k);
         }
+        // a cap of small quads over a tip (cow: a hoof's sole under the quads that close the
+        // leg's tube): one corner drawn down makes a spike that folds them; the corner and the
+        // points of its quads go together, those half as far, each back onto the input
+        std::vector<std::size_t> wide;   // a group's quads and their neighbours
+        if(!kept && w.key % 2 == 0 && !slides && !corner[c])
+          kept = move_group(c, first - at(c), around, wide, looked_at);
         if(!kept) continue;
-        for(std::size_t k : quads_at[c]) changed[k] = 1, moved_in[k] = round;
+        for(std::size_t k : wide.empty() ? quads_at[c] : around) changed[k] = 1, moved_in[k] = round;
         ++moves, ++round_moves;
-        for(std::size_t k : around) touched[k] = 1;
+        for(std::size_t k : wide.empty() ? around : wide) touched[k] = 1;
         final = false;   // moved
         break;
       }
