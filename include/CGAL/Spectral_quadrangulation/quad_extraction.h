@@ -1158,14 +1158,13 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   std::vector<Vec> point_normal(soup.points.size(), Vec(0, 0, 0));   // unit, of the nearest triangle
   std::vector<char> moved(soup.points.size(), 1);
   auto renew_moved_normals = [&] {
-    for(std::size_t i = 0; i < soup.points.size(); ++i)
-      if(moved[i])
-      {
-        const auto hit = tree.closest_point_and_primitive(at(i));
-        const Vec m = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
-        const double length = std::sqrt(m.squared_length());
-        point_normal[i] = length > 0 ? m / length : Vec(0, 0, 0);
-      }
+    internal::run_all(soup.points.size(), [&](std::size_t i) {   // each point's own: any thread order
+      if(!moved[i]) return;
+      const auto hit = tree.closest_point_and_primitive(at(i));
+      const Vec m = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
+      const double length = std::sqrt(m.squared_length());
+      point_normal[i] = length > 0 ? m / length : Vec(0, 0, 0);
+    });
     for(std::size_t k = 0; k < soup.quads.size(); ++k)
     {
       const auto& q = soup.quads[k];
@@ -1273,11 +1272,9 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
       }
       if(neighbours[i].empty()) continue;
       const P p = at(i);
-      const auto hit = tree.closest_point_and_primitive(p);
-      Vec n = CGAL::normal(hit.second->vertex(0), hit.second->vertex(1), hit.second->vertex(2));
-      const double nn = std::sqrt(n.squared_length());
-      if(!(nn > 0)) continue;
-      n = n / nn;
+      // the normal of its nearest triangle, renewed at the round's start (it has not moved since)
+      const Vec n = point_normal[i];
+      if(!(n.squared_length() > 0)) continue;
       Vec mean(0, 0, 0);
       for(std::size_t j : neighbours[i]) mean = mean + (at(j) - p);
       mean = mean / static_cast<double>(neighbours[i].size());
