@@ -218,6 +218,39 @@ BOOST_AUTO_TEST_CASE(sphere_cells)
   BOOST_TEST(quad.number_of_cells() == 4u);
 }
 
+// the selection builds its candidates' complexes on one connectivity: each must be the complex
+// of its field built alone (same critical cells, separatrices and cells), and a connectivity of
+// another mesh is refused
+BOOST_AUTO_TEST_CASE(shared_connectivity)
+{
+  std::mt19937 rng(31);
+  const Mesh m = read(CGAL::data_file_path("meshes/knot1.off"));
+  const auto mesh = MSC::make_connectivity(m);
+  for(int trial = 0; trial < 6; ++trial)
+  {
+    const Eigen::VectorXd f = random_field(m, rng);
+    MSC alone(m, f), shared(mesh, m, f);
+    BOOST_TEST(shared.connectivity() == mesh);
+    BOOST_TEST(alone.connectivity() != mesh);
+    const std::size_t saddles = shared.saddles().size();
+    alone.simplify(1.0, saddles / 2);
+    shared.simplify(1.0, saddles / 2);
+    BOOST_TEST(shared.check_invariants() == "");
+    BOOST_TEST(shared.minima() == alone.minima());
+    BOOST_TEST(shared.saddles() == alone.saddles());
+    BOOST_TEST(shared.maxima() == alone.maxima());
+    BOOST_TEST(shared.saddles().size() < saddles);   // the simplification ran
+    BOOST_REQUIRE(shared.separatrices().size() == alone.separatrices().size());
+    for(std::size_t k = 0; k < shared.separatrices().size(); ++k)
+      BOOST_TEST(shared.separatrices()[k].cells == alone.separatrices()[k].cells);
+    BOOST_REQUIRE(shared.number_of_cells() == alone.number_of_cells());
+    for(std::size_t t = 0; t < m.number_of_faces(); t += 97) BOOST_TEST(shared.cell(t) == alone.cell(t));
+  }
+  const Mesh sphere = unit_sphere(2);
+  BOOST_CHECK_THROW(MSC(mesh, sphere, Eigen::VectorXd::Zero(sphere.number_of_vertices())), SQ::Invalid_input);
+  BOOST_CHECK_THROW(MSC(nullptr, m, Eigen::VectorXd::Zero(m.number_of_vertices())), SQ::Invalid_input);
+}
+
 BOOST_AUTO_TEST_CASE(random_fields_closed_meshes)
 {
   std::mt19937 rng(23);

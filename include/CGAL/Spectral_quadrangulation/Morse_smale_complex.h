@@ -38,6 +38,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <memory>
 #include <set>
 #include <numeric>
 #include <ostream>
@@ -48,6 +49,18 @@
 
 namespace CGAL {
 namespace Spectral_quadrangulation {
+namespace internal {
+
+// What the complexes of fields on one mesh share: its vertex rings and its cells.
+struct Mesh_connectivity
+{
+  Vertex_umbrellas rings;
+  Triangle_complex complex;
+  long euler_characteristic = 0;
+};
+
+} // namespace internal
+
 
 /// Type of a vertex of a piecewise-linear field.
 enum class Critical_point_type : unsigned char { regular, minimum, saddle, maximum };
@@ -132,30 +145,51 @@ public:
   template <class NamedParameters = parameters::Default_named_parameters>
   Morse_smale_complex(const TriangleMesh& tm, const Eigen::VectorXd& f,
                       const NamedParameters& np = parameters::default_values())
-    : f_(f)
+    : Morse_smale_complex(make_connectivity(tm, np), tm, f, np)
+  {}
+
+  /// The mesh's connectivity as the complex reads it (checked: \throws Invalid_input as the
+  /// constructor), to be shared by the complexes of several fields on the same mesh.
+  template <class NamedParameters = parameters::Default_named_parameters>
+  static std::shared_ptr<const internal::Mesh_connectivity> make_connectivity(const TriangleMesh& tm,
+                                                                          const NamedParameters& np = parameters::default_values())
   {
     const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
-    internal::check_mesh_connectivity(tm, vim, CGAL::get_initialized_face_index_map(tm, np));
+    const auto fim = CGAL::get_initialized_face_index_map(tm, np);
+    internal::check_mesh_connectivity(tm, vim, fim);
+    auto M = std::make_shared<internal::Mesh_connectivity>();
+    M->rings = internal::make_vertex_rings(tm, vim);
+    M->complex = internal::make_triangle_complex(tm, vim, internal::edge_index_map_of(tm, np), fim);
+    M->euler_characteristic = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) +
+                              static_cast<long>(num_faces(tm));
+    return M;
+  }
+
+  /// The same on a connectivity made by `make_connectivity(tm, np)` (the selection builds the
+  /// complexes of its eight candidates on one: its checks and arrays were a quarter of each).
+  template <class NamedParameters = parameters::Default_named_parameters>
+  Morse_smale_complex(std::shared_ptr<const internal::Mesh_connectivity> mesh, const TriangleMesh& tm,
+                      const Eigen::VectorXd& f, const NamedParameters& = parameters::default_values())
+    : f_(f), mesh_(std::move(mesh))
+  {
+    if(!mesh_ || mesh_->rings.size() != num_vertices(tm))
+      internal::throw_invalid_input("the connectivity given is not that of the mesh");
     if(static_cast<std::size_t>(f.size()) != num_vertices(tm))
       internal::throw_invalid_input("the field has " + std::to_string(f.size()) + " values for " +
                                     std::to_string(num_vertices(tm)) + " vertices");
     for(Eigen::Index i = 0; i < f.size(); ++i)
       if(!std::isfinite(f[i]))
         internal::throw_invalid_input("the field is not finite at vertex " + std::to_string(i));
-    rings_ = internal::make_vertex_rings(tm, vim);
-    euler_characteristic_ = static_cast<long>(num_vertices(tm)) - static_cast<long>(num_edges(tm)) +
-                            static_cast<long>(num_faces(tm));
+    euler_characteristic_ = mesh_->euler_characteristic;
     internal::Stopwatch clock;
     classify();
     timings_.classification = clock.lap();
-    complex_ = internal::make_triangle_complex(tm, vim, internal::edge_index_map_of(tm, np),
-                                               CGAL::get_initialized_face_index_map(tm, np));
     std::vector<std::size_t> by_order(static_cast<std::size_t>(f.size()));
     std::iota(by_order.begin(), by_order.end(), std::size_t(0));
     std::sort(by_order.begin(), by_order.end(), Vertex_order(f_));
     rank_.resize(by_order.size());
     for(std::size_t r = 0; r < by_order.size(); ++r) rank_[by_order[r]] = r;
-    gradient_ = internal::process_lower_stars(complex_, rank_);
+    gradient_ = internal::process_lower_stars(mesh_->complex, rank_);
     timings_.gradient = clock.lap();
     rebuild(clock);
     check_in_debug("construction");
@@ -164,7 +198,7 @@ public:
   /// The field, the order and the rings the complex was built on.
   const Eigen::VectorXd& field() const { return f_; }
   Vertex_order order() const { return Vertex_order(f_); }
-  const internal::Vertex_umbrellas& rings() const { return rings_; }
+  const internal::Vertex_umbrellas& rings() const { return mesh_->rings; }
 
   const std::vector<Critical_point>& critical_points() const { return critical_points_; }
   Critical_point_type type(std::size_t v) const { return type_[v]; }
@@ -179,7 +213,9 @@ public:
   const std::vector<std::size_t>& saddles() const { return saddles_; }
   const std::vector<std::size_t>& maxima() const { return maxima_; }
   const std::vector<Separatrix>& separatrices() const { return separatrices_; }
-  const internal::Triangle_complex& triangle_complex() const { return complex_; }
+  const internal::Triangle_complex& triangle_complex() const { return mesh_->complex; }
+  /// The connectivity it was built on (shared).
+  const std::shared_ptr<const internal::Mesh_connectivity>& connectivity() const { return mesh_; }
   const internal::Discrete_gradient& gradient() const { return gradient_; }
 
   /// The minimum whose ascending manifold holds vertex v; the maximum (a face) whose
@@ -257,7 +293,7 @@ public:
         return "edge " + std::to_string(e) + " is paired with a face that is not paired back";
     }
     // separatrices: two descending per saddle; ascending and descending never share an edge
-    std::vector<unsigned char> descending_edge(complex_.number_of_edges(), 0);
+    std::vector<unsigned char> descending_edge(mesh_->complex.number_of_edges(), 0);
     std::size_t descending = 0;
     for(const Separatrix& s : separatrices_)
     {
@@ -272,7 +308,7 @@ public:
       return std::to_string(descending) + " descending separatrices for " + std::to_string(saddles_.size()) + " saddles";
     std::size_t ascending = 0, saddle_faces = 0;
     for(const Separatrix& s : separatrices_) ascending += s.ascending;
-    for(std::size_t e : saddles_) saddle_faces += (complex_.edge_faces[e][1] == internal::no_cell) ? 1 : 2;
+    for(std::size_t e : saddles_) saddle_faces += (mesh_->complex.edge_faces[e][1] == internal::no_cell) ? 1 : 2;
     if(ascending != saddle_faces)
       return std::to_string(ascending) + " ascending separatrices where the saddles have " + std::to_string(saddle_faces) + " faces";
     for(const Separatrix& s : separatrices_)
@@ -296,7 +332,7 @@ public:
     // border minima and border saddles once; no maximum lies on the border
     long min_border = 0, saddle_border = 0;
     for(std::size_t v : minima_) min_border += is_border_vertex(v);
-    for(std::size_t e : saddles_) saddle_border += (complex_.edge_faces[e][1] == internal::no_cell);
+    for(std::size_t e : saddles_) saddle_border += (mesh_->complex.edge_faces[e][1] == internal::no_cell);
     const long min_in = static_cast<long>(minima_.size()) - min_border;
     const long saddle_in = static_cast<long>(saddles_.size()) - saddle_border;
     const long max_in = static_cast<long>(maxima_.size());
@@ -308,13 +344,13 @@ public:
     for(std::size_t k = 0; k < quasi_dual_corners_.size(); ++k)
     {
       const auto& q = quasi_dual_corners_[k];
-      const bool border = complex_.edge_faces[saddles_[k]][1] == internal::no_cell;
+      const bool border = mesh_->complex.edge_faces[saddles_[k]][1] == internal::no_cell;
       if(!(gradient_.is_critical_face(q[0]) && gradient_.is_critical_vertex(q[1]) && gradient_.is_critical_vertex(q[3]) &&
            (border ? q[2] == internal::no_cell : gradient_.is_critical_face(q[2]))))
         return "quasi-dual quad " + std::to_string(k) + " does not alternate maxima and minima";
     }
     // every quasi-dual quad one connected set of faces (or none, when thinner than a face)
-    std::vector<unsigned char> seen(complex_.number_of_faces(), 0);
+    std::vector<unsigned char> seen(mesh_->complex.number_of_faces(), 0);
     for(std::size_t k = 0; k < quad_faces_.size(); ++k)
     {
       if(quad_faces_[k].empty()) continue;   // a quad thinner than a face (a pair of low persistence)
@@ -326,9 +362,9 @@ public:
         const std::size_t t = stack.back();
         stack.pop_back();
         ++reached;
-        for(std::size_t e : complex_.face_edges[t])
+        for(std::size_t e : mesh_->complex.face_edges[t])
         {
-          const std::size_t u = complex_.other_face(e, t);
+          const std::size_t u = mesh_->complex.other_face(e, t);
           if(u != internal::no_cell && !seen[u] && face_quad_[u] == k) { seen[u] = 1; stack.push_back(u); }
         }
       }
@@ -344,22 +380,22 @@ private:
   // Sign changes of "above the centre" around the link (a cycle inside, a path on the border).
   void classify()
   {
-    const std::size_t n = rings_.size();
+    const std::size_t n = mesh_->rings.size();
     const Vertex_order before(f_);
     type_.assign(n, Critical_point_type::regular);
     for(std::size_t i = 0; i < n; ++i)
     {
-      const std::size_t b = rings_.begin(i), e = rings_.end(i);
+      const std::size_t b = mesh_->rings.begin(i), e = mesh_->rings.end(i);
       int changes = 0;
-      bool first_above = before(i, rings_.neighbor[b]);
+      bool first_above = before(i, mesh_->rings.neighbor[b]);
       bool above = first_above;
       for(std::size_t s = b + 1; s < e; ++s)
       {
-        const bool a = before(i, rings_.neighbor[s]);
+        const bool a = before(i, mesh_->rings.neighbor[s]);
         if(a != above) ++changes;
         above = a;
       }
-      const bool border = rings_.is_border(i);
+      const bool border = mesh_->rings.is_border(i);
       if(!border && above != first_above) ++changes;     // close the cycle
       Critical_point_type t = Critical_point_type::regular;
       int multiplicity = 1;
@@ -387,7 +423,7 @@ private:
   {
     Separatrix s{saddle, false, {v}, internal::no_cell};
     while(!gradient_.is_critical_vertex(s.cells.back()))
-      s.cells.push_back(complex_.other_vertex(gradient_.vertex_edge[s.cells.back()], s.cells.back()));
+      s.cells.push_back(mesh_->complex.other_vertex(gradient_.vertex_edge[s.cells.back()], s.cells.back()));
     s.extremum = s.cells.back();
     return s;
   }
@@ -399,7 +435,7 @@ private:
     {
       const std::size_t u = s.cells.back();
       if(gradient_.is_critical_face(u)) { s.extremum = u; break; }
-      const std::size_t next = complex_.other_face(gradient_.face_edge[u], u);
+      const std::size_t next = mesh_->complex.other_face(gradient_.face_edge[u], u);
       if(next == internal::no_cell) break;      // cannot happen (border edges pair with vertices); check_invariants() would say
       s.cells.push_back(next);
     }
@@ -409,7 +445,7 @@ private:
   void trace_separatrices()
   {
     const internal::Discrete_gradient& G = gradient_;
-    const internal::Triangle_complex& C = complex_;
+    const internal::Triangle_complex& C = mesh_->complex;
     minima_.clear();
     saddles_.clear();
     maxima_.clear();
@@ -431,10 +467,10 @@ private:
   // Field values of the nodes: a cell takes the value of its highest vertex.
   double vertex_value(std::size_t v) const { return f_[static_cast<Eigen::Index>(v)]; }
   double saddle_value(std::size_t e) const
-  { return (std::max)(vertex_value(complex_.edge_vertices[e][0]), vertex_value(complex_.edge_vertices[e][1])); }
+  { return (std::max)(vertex_value(mesh_->complex.edge_vertices[e][0]), vertex_value(mesh_->complex.edge_vertices[e][1])); }
   double maximum_value(std::size_t t) const
   {
-    const auto& fv = complex_.face_vertices[t];
+    const auto& fv = mesh_->complex.face_vertices[t];
     return (std::max)({vertex_value(fv[0]), vertex_value(fv[1]), vertex_value(fv[2])});
   }
 
@@ -445,7 +481,7 @@ private:
   {
     if(keep.empty()) return false;
     if(!ascending) return x < keep.size() && keep[x] != 0;
-    for(std::size_t v : complex_.face_vertices[x])
+    for(std::size_t v : mesh_->complex.face_vertices[x])
       if(v < keep.size() && keep[v] != 0) return true;
     return false;
   }
@@ -455,16 +491,16 @@ private:
     // On a border the cancellation must be one of the doubled surface: a border saddle has a
     // mirror pair of ascending separatrices (no ascending cancellation), and an interior saddle
     // cannot take a border minimum (its mirror image reaches the same one).
-    const bool border_saddle = complex_.edge_faces[e][1] == internal::no_cell;
+    const bool border_saddle = mesh_->complex.edge_faces[e][1] == internal::no_cell;
     if(ascending && border_saddle) return false;
     std::vector<Separatrix> paths;
     if(ascending)
     {
-      for(std::size_t fc : complex_.edge_faces[e])
+      for(std::size_t fc : mesh_->complex.edge_faces[e])
         if(fc != internal::no_cell) paths.push_back(ascending_path(e, fc));
     }
     else
-      for(std::size_t v : complex_.edge_vertices[e]) paths.push_back(descending_path(e, v));
+      for(std::size_t v : mesh_->complex.edge_vertices[e]) paths.push_back(descending_path(e, v));
     bool found = false;
     for(std::size_t k = 0; k < paths.size(); ++k)
     {
@@ -489,7 +525,7 @@ private:
   void reverse_path(const Separatrix& sp)
   {
     internal::Discrete_gradient& G = gradient_;
-    const internal::Triangle_complex& C = complex_;
+    const internal::Triangle_complex& C = mesh_->complex;
     if(sp.ascending)
     {
       // σ, t0, e(t0), t1, e(t1), ..., t_k = maximum  →  (σ, t0), (e(t0), t1), ..., (e(t_{k-1}), t_k)
@@ -592,11 +628,11 @@ public:
       std::size_t round_removed = 0;
       std::set<std::size_t> touched, border_maxima;   // maxima of border saddles go onto the border
       for(const Separatrix& sp : separatrices_)
-        if(sp.ascending && complex_.edge_faces[sp.saddle][1] == internal::no_cell) border_maxima.insert(sp.extremum);
+        if(sp.ascending && mesh_->complex.edge_faces[sp.saddle][1] == internal::no_cell) border_maxima.insert(sp.extremum);
       for(const auto& [key, arc_saddles] : arcs_at)
       {
         const auto [ascending, x] = key;
-        if(arc_saddles.size() >= min_valence || touched.count(x + (ascending ? complex_.number_of_vertices() : 0))) continue;
+        if(arc_saddles.size() >= min_valence || touched.count(x + (ascending ? mesh_->complex.number_of_vertices() : 0))) continue;
         if(!ascending && is_border_vertex(x)) continue;
         if(ascending && border_maxima.count(x)) continue;
         if(arc_saddles.size() == 2 && is_marked(ascending, x, keep)) continue;
@@ -605,11 +641,11 @@ public:
         Separatrix best_path;
         for(std::size_t e : arc_saddles)
         {
-          if(!gradient_.is_critical_edge(e) || touched.count(complex_.number_of_vertices() + complex_.number_of_faces() + e)) continue;
-          if(complex_.edge_faces[e][1] == internal::no_cell) continue;
+          if(!gradient_.is_critical_edge(e) || touched.count(mesh_->complex.number_of_vertices() + mesh_->complex.number_of_faces() + e)) continue;
+          if(mesh_->complex.edge_faces[e][1] == internal::no_cell) continue;
           std::vector<Separatrix> paths;
-          if(ascending) for(std::size_t fc : complex_.edge_faces[e]) paths.push_back(ascending_path(e, fc));
-          else for(std::size_t v : complex_.edge_vertices[e]) paths.push_back(descending_path(e, v));
+          if(ascending) for(std::size_t fc : mesh_->complex.edge_faces[e]) paths.push_back(ascending_path(e, fc));
+          else for(std::size_t v : mesh_->complex.edge_vertices[e]) paths.push_back(descending_path(e, v));
           std::size_t joining = 0;
           for(const Separatrix& sp : paths) joining += sp.extremum == x;
           if(joining != 1) continue;   // both arcs of the saddle end at x: cancelling makes a loop
@@ -621,8 +657,8 @@ public:
           }
         }
         if(!found) continue;
-        touched.insert(x + (ascending ? complex_.number_of_vertices() : 0));
-        touched.insert(complex_.number_of_vertices() + complex_.number_of_faces() + best_path.saddle);
+        touched.insert(x + (ascending ? mesh_->complex.number_of_vertices() : 0));
+        touched.insert(mesh_->complex.number_of_vertices() + mesh_->complex.number_of_faces() + best_path.saddle);
         reverse_path(best_path);
         ++round_removed;
       }
@@ -663,7 +699,7 @@ public:
       for(const Separatrix& sp : separatrices_)
       {
         if(sp.extremum == internal::no_cell) continue;
-        const bool border = complex_.edge_faces[sp.saddle][1] == internal::no_cell;
+        const bool border = mesh_->complex.edge_faces[sp.saddle][1] == internal::no_cell;
         if(!sp.ascending && border) border_saddles_of_min[sp.extremum].push_back(sp.saddle);
         else if(!sp.ascending) ++interior_arcs_min[sp.extremum];
         else if(border) border_saddle_max.push_back({sp.saddle, sp.extremum});
@@ -673,10 +709,10 @@ public:
       // the cancellation of border saddle e with minimum x, if legal: its persistence
       auto persistence_with = [&](std::size_t e, std::size_t x, double& p, Separatrix& path) {
         if(!gradient_.is_critical_edge(e) || touched_saddles.count(e)) return false;
-        for(std::size_t v : complex_.edge_vertices[e])
+        for(std::size_t v : mesh_->complex.edge_vertices[e])
           if(is_corner(v)) return false;   // its maximum may be the corner's node
         std::vector<Separatrix> paths;
-        for(std::size_t v : complex_.edge_vertices[e]) paths.push_back(descending_path(e, v));
+        for(std::size_t v : mesh_->complex.edge_vertices[e]) paths.push_back(descending_path(e, v));
         std::size_t joining = 0;
         for(const Separatrix& sp : paths) joining += sp.extremum == x;
         if(joining != 1) return false;
@@ -695,7 +731,7 @@ public:
         }
         for(std::size_t other : border_saddles_of_min[x])
           if(other != e)
-            for(std::size_t v : complex_.edge_vertices[other])
+            for(std::size_t v : mesh_->complex.edge_vertices[other])
             {
               const Separatrix sp = descending_path(other, v);
               if(sp.extremum != x || sp.cells.empty()) continue;
@@ -721,7 +757,7 @@ public:
       };
       auto cancel = [&](const Separatrix& path) {
         touched_saddles.insert(path.saddle);
-        for(std::size_t v : complex_.edge_vertices[path.saddle])
+        for(std::size_t v : mesh_->complex.edge_vertices[path.saddle])
         {
           const Separatrix sp = descending_path(path.saddle, v);
           if(sp.extremum != internal::no_cell) touched_minima.insert(sp.extremum);
@@ -751,7 +787,7 @@ public:
         bool found = false;
         double best = 0;
         Separatrix best_path;
-        for(std::size_t v : complex_.edge_vertices[e])
+        for(std::size_t v : mesh_->complex.edge_vertices[e])
         {
           const std::size_t m = descending_path(e, v).extremum;
           double p;
@@ -792,7 +828,7 @@ public:
       for(std::size_t k = 0; k < separatrices_.size(); ++k)
       {
         const Separatrix& sp = separatrices_[k];
-        if(sp.ascending && sp.extremum != internal::no_cell && complex_.edge_faces[sp.saddle][1] == internal::no_cell)
+        if(sp.ascending && sp.extremum != internal::no_cell && mesh_->complex.edge_faces[sp.saddle][1] == internal::no_cell)
           at_max[sp.extremum].push_back({sp.cells.size(), k});
       }
       std::size_t round_removed = 0;
@@ -852,7 +888,7 @@ public:
     for(int round = 0; round < 8; ++round)
     {
       ensure_cells();
-      std::vector<std::size_t> max_valence_of(complex_.number_of_faces(), 0), min_valence_of(complex_.number_of_vertices(), 0);
+      std::vector<std::size_t> max_valence_of(mesh_->complex.number_of_faces(), 0), min_valence_of(mesh_->complex.number_of_vertices(), 0);
       for(std::size_t c = 0; c < cell_faces_.size(); ++c)
       {
         ++max_valence_of[cell_maximum_[c]];
@@ -910,13 +946,13 @@ private:
   std::size_t flag_vertex(std::size_t fl) const
   {
     const std::size_t t = fl / 6, k = (fl % 6) / 2;
-    return complex_.face_vertices[t][(fl % 2 == 0) ? k : (k + 2) % 3];
+    return mesh_->complex.face_vertices[t][(fl % 2 == 0) ? k : (k + 2) % 3];
   }
-  std::size_t flag_edge(std::size_t fl) const { return complex_.face_edges[fl / 6][(fl % 6) / 2]; }
+  std::size_t flag_edge(std::size_t fl) const { return mesh_->complex.face_edges[fl / 6][(fl % 6) / 2]; }
   std::size_t flag_of(std::size_t t, std::size_t e, std::size_t v) const
   {
     for(std::size_t k = 0; k < 3; ++k)
-      if(complex_.face_edges[t][k] == e) return 6 * t + 2 * k + (complex_.face_vertices[t][k] == v ? 0 : 1);
+      if(mesh_->complex.face_edges[t][k] == e) return 6 * t + 2 * k + (mesh_->complex.face_vertices[t][k] == v ? 0 : 1);
     return internal::no_cell;
   }
   // The three flags sharing a side with flag fl: across (mid e, centre t), across (v, centre t),
@@ -927,7 +963,7 @@ private:
     const std::size_t same_edge = fl ^ 1;
     // the flag of the same vertex on the other edge of t through it
     const std::size_t same_vertex = (fl % 2 == 0) ? 6 * t + 2 * ((k + 1) % 3) + 1 : 6 * t + 2 * ((k + 2) % 3);
-    const std::size_t e = complex_.face_edges[t][k], u = complex_.other_face(e, t);
+    const std::size_t e = mesh_->complex.face_edges[t][k], u = mesh_->complex.other_face(e, t);
     return {same_edge, same_vertex, u == internal::no_cell ? internal::no_cell : flag_of(u, e, flag_vertex(fl))};
   }
 
@@ -936,7 +972,7 @@ private:
   // label) with which they share the most edges. Labels of no_cell are left alone.
   void make_face_sets_connected(std::vector<std::size_t>& label) const
   {
-    const internal::Triangle_complex& C = complex_;
+    const internal::Triangle_complex& C = mesh_->complex;
     const std::size_t none = internal::no_cell, n = C.number_of_faces();
     std::size_t labels = 0;
     for(std::size_t l : label) if(l != none) labels = (std::max)(labels, l + 1);
@@ -1021,7 +1057,7 @@ private:
   void build_basins() const
   {
     const internal::Discrete_gradient& G = gradient_;
-    const internal::Triangle_complex& C = complex_;
+    const internal::Triangle_complex& C = mesh_->complex;
     const std::size_t none = internal::no_cell;
     vertex_basin_.assign(C.number_of_vertices(), none);
     std::vector<std::size_t> path;
@@ -1061,7 +1097,7 @@ private:
   void build_cells() const
   {
     const internal::Discrete_gradient& G = gradient_;
-    const internal::Triangle_complex& C = complex_;
+    const internal::Triangle_complex& C = mesh_->complex;
     const std::size_t none = internal::no_cell;
     // Cells, exactly, on the barycentric subdivision: its triangles are the flags (v, e, t),
     // v ∈ e ⊂ t, six per face. There both kinds of separatrices are edge paths: a descending one
@@ -1151,7 +1187,7 @@ private:
   // every cell split between its saddles by a multi-source breadth-first search over its faces.
   void build_quasi_dual() const
   {
-    const internal::Triangle_complex& C = complex_;
+    const internal::Triangle_complex& C = mesh_->complex;
     const std::size_t none = internal::no_cell;
     quasi_dual_corners_.clear();
     for(std::size_t k = 0; k < saddles_.size(); ++k)
@@ -1260,8 +1296,8 @@ private:
 
   bool is_border_vertex(std::size_t v) const
   {
-    for(std::size_t e : complex_.vertex_edges[v])
-      if(complex_.edge_faces[e][1] == internal::no_cell) return true;
+    for(std::size_t e : mesh_->complex.vertex_edges[v])
+      if(mesh_->complex.edge_faces[e][1] == internal::no_cell) return true;
     return false;
   }
 
@@ -1275,8 +1311,7 @@ private:
 
   Eigen::VectorXd f_;
   std::vector<std::size_t> rank_;
-  internal::Vertex_umbrellas rings_;
-  internal::Triangle_complex complex_;
+  std::shared_ptr<const internal::Mesh_connectivity> mesh_;
   internal::Discrete_gradient gradient_;
   std::vector<std::size_t> minima_, saddles_, maxima_;
   std::vector<Separatrix> separatrices_;

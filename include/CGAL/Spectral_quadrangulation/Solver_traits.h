@@ -28,6 +28,7 @@
 
 #include <memory>
 #include <string>
+#include <type_traits>
 
 namespace CGAL {
 namespace Spectral_quadrangulation {
@@ -145,6 +146,23 @@ SPD_solver<typename Get_sparse_linear_solver<NamedParameters>::type> make_spd_so
 }
 
 } // namespace internal
+/// The SPD solver of the amplitude smoothing (a scalar system on the vertices, one factorization
+/// and a few solves): that of the named parameter `sparse_linear_solver`, but CHOLMOD's
+/// simplicial LLᵀ instead of its supernodal one (the default): on that system the simplicial
+/// factorization is twice as fast with Debian's reference BLAS (bunny00's 37.7k vertices: 0.13 →
+/// 0.07 s), and the smoothing needs no more precision.
+template <class NamedParameters>
+auto make_smoothing_solver(const NamedParameters& np)
+{
+#ifdef CGAL_SQ_USE_CHOLMOD
+  if constexpr(std::is_same<typename internal::Get_sparse_linear_solver<NamedParameters>::type,
+                            Cholmod_sparse_linear_solver>::value)
+    return internal::SPD_solver<Cholmod_simplicial_sparse_linear_solver>();
+  else
+#endif
+    return internal::make_spd_solver(np);
+}
+
 } // namespace Spectral_quadrangulation
 } // namespace CGAL
 

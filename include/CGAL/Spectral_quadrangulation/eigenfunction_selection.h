@@ -30,6 +30,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -184,18 +185,20 @@ std::size_t remove_flat_border_nodes(Morse_smale_complex<TriangleMesh>& msc, con
 // maxima reached by two border saddles, nor border nodes of one quad away from the border's
 // corners (Morse_smale_complex::remove_flat_border_nodes); as the removal takes saddles too (and border saddles
 // make no patch), a complex left more than 10 % short is built again with the shortfall added
-// to the target (twice at most). Extrema of valence two on vertices marked in `keep` stay (see
+// to the target (twice at most; on `mesh` when given, else the mesh's connectivity). Extrema of valence two on vertices marked in `keep` stay (see
 // Morse_smale_complex::remove_low_valence_extrema), and with `keep_pairs` the persistence order
 // cancels no marked extremum either.
 template <class TriangleMesh, class NamedParameters>
 Morse_smale_complex<TriangleMesh> simplified_complex(const TriangleMesh& tm, const Eigen::VectorXd& f, std::size_t target,
                                                      const NamedParameters& np, const std::vector<char>& keep = {},
-                                                     bool keep_pairs = false)
+                                                     bool keep_pairs = false,
+                                                     std::shared_ptr<const Mesh_connectivity> mesh = nullptr)
 {
+  if(!mesh) mesh = Morse_smale_complex<TriangleMesh>::make_connectivity(tm, np);
   std::size_t aim = target;
   for(int round = 0;; ++round)
   {
-    Morse_smale_complex<TriangleMesh> msc(tm, f, np);
+    Morse_smale_complex<TriangleMesh> msc(mesh, tm, f, np);
     msc.simplify(1.0, aim, keep_pairs ? keep : std::vector<char>());
     msc.remove_low_valence_extrema(3, keep);
     msc.separate_border_saddles();
@@ -219,14 +222,16 @@ Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen:
 {
   const double t = 1.5 * 4. * CGAL_PI * CGAL_PI / (std::max)(lambda, 1e-300);
   Eigen::SparseMatrix<double> A = ops.mass_matrix() + t * ops.K;
-  auto solver = make_spd_solver(np);
+  auto solver = make_smoothing_solver(np);
   solver.factor(A, "amplitude smoothing");
+  Eigen::MatrixXd B(F.rows(), F.cols());
+  for(Eigen::Index c = 0; c < F.cols(); ++c) B.col(c) = ops.D.cwiseProduct(F.col(c).cwiseProduct(F.col(c)));
+  const Eigen::MatrixXd energy = solver.solve_block(B);   // all columns in one solve
   Eigen::MatrixXd G(F.rows(), F.cols());
   for(Eigen::Index c = 0; c < F.cols(); ++c)
   {
-    const Eigen::VectorXd energy = solver.solve(ops.D.cwiseProduct(F.col(c).cwiseProduct(F.col(c))));
-    const double floor = 1e-12 * energy.cwiseAbs().maxCoeff() + 1e-300;
-    G.col(c) = F.col(c).cwiseQuotient(energy.cwiseMax(floor).cwiseSqrt());
+    const double floor = 1e-12 * energy.col(c).cwiseAbs().maxCoeff() + 1e-300;
+    G.col(c) = F.col(c).cwiseQuotient(energy.col(c).cwiseMax(floor).cwiseSqrt());
   }
   return G;
 }
@@ -250,7 +255,8 @@ Eigen::MatrixXd amplitude_normalized(const Discrete_operators& ops, const Eigen:
 ///   \cgalParamNBegin{eigen_solver_traits} a model of `SpectralEigenSolverTraits`; default
 ///     `Default_eigen_solver_traits`.\cgalParamNEnd
 ///   \cgalParamNBegin{sparse_linear_solver} a model of `SparseLinearAlgebraWithFactorTraits_d`
-///     (the amplitude normalisation); default `Default_sparse_linear_solver`.\cgalParamNEnd
+///     (the amplitude normalisation; CHOLMOD's supernodal one is replaced by its simplicial one,
+///     see make_smoothing_solver()); default `Default_sparse_linear_solver`.\cgalParamNEnd
 ///   \cgalParamNBegin{vertex_index_map, face_index_map} as in CGAL; default: the mesh's own.\cgalParamNEnd
 /// \cgalNamedParamsEnd
 /// \throws Invalid_input for a non-positive size, fewer than 2 candidates or a subdivision < 1.
@@ -282,6 +288,10 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
       }
   }
   Eigenfunction_selection S;
+  // one connectivity for the complexes of all candidates (and all rounds), timed with the scoring
+  const auto t_connectivity = Clock::now();
+  const std::shared_ptr<const internal::Mesh_connectivity> mesh = Morse_smale_complex<TriangleMesh>::make_connectivity(tm, np);
+  S.seconds_scoring = std::chrono::duration<double>(Clock::now() - t_connectivity).count();
   const std::size_t target = static_cast<std::size_t>(std::lround(patches));
   double sigma = eigenvalue_for_patches(ops.D.sum(), patches);
   double best_score = std::numeric_limits<double>::infinity();
@@ -320,7 +330,8 @@ Eigenfunction_selection select_eigenfunction(const TriangleMesh& tm, const Discr
     std::size_t kept_candidate = band.size();
     std::mutex keeping;
     auto complex_of = [&](std::size_t c) {
-      return internal::simplified_complex(tm, Eigen::VectorXd(fields.col(static_cast<Eigen::Index>(c))), target, np);
+      return internal::simplified_complex(tm, Eigen::VectorXd(fields.col(static_cast<Eigen::Index>(c))), target, np, {},
+                                          false, mesh);
     };
     auto score = [&](std::size_t c) {
       Candidate_score& C = scores[c];

@@ -40,6 +40,7 @@
 #include <cmath>
 #include <cstddef>
 #include <optional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -90,7 +91,7 @@ public:
   /// `error()` is non-empty when the complex has no valid quasi-dual layout.
   template <class TriangleMesh>
   Quasi_dual_atlas(const Morse_smale_complex<TriangleMesh>& msc, int d = 1)
-    : C_(msc.triangle_complex()), HE_(C_), d_(d)
+    : mesh_(msc.connectivity()), C_(&mesh_->complex), HE_(*C_), d_(d)
   {
     if(d < 1) internal::throw_invalid_input("the subdivision must be at least 1");
     build(msc);
@@ -99,7 +100,7 @@ public:
   bool is_valid() const { return error_.empty(); }
   const std::string& error() const { return error_; }
   int subdivision() const { return d_; }
-  const internal::Triangle_complex& complex() const { return C_; }
+  const internal::Triangle_complex& complex() const { return *C_; }
   const Triangle_halfedges& halfedges() const { return HE_; }
 
   std::size_t number_of_quads() const { return quads_.size(); }
@@ -270,7 +271,7 @@ private:
   std::size_t flag_of(std::size_t t, std::size_t e, std::size_t v) const
   {
     for(std::size_t k = 0; k < 3; ++k)
-      if(C_.face_edges[t][k] == e) return 6 * t + 2 * k + (C_.face_vertices[t][k] == v ? 0 : 1);
+      if(C_->face_edges[t][k] == e) return 6 * t + 2 * k + (C_->face_vertices[t][k] == v ? 0 : 1);
     return none;
   }
   static std::size_t slot_quad(std::size_t s) { return s / 4; }
@@ -289,7 +290,7 @@ private:
   void build(const Morse_smale_complex<TriangleMesh>& msc)
   {
     const internal::Discrete_gradient& G = msc.gradient();
-    const std::size_t V = C_.number_of_vertices(), E = C_.number_of_edges(), F = C_.number_of_faces();
+    const std::size_t V = C_->number_of_vertices(), E = C_->number_of_edges(), F = C_->number_of_faces();
     face_quad_.assign(F, none);
     into_.assign(3 * F, Chart_transition());
     node_uv_.assign(3 * F, {0., 0.});
@@ -421,8 +422,8 @@ private:
     for(std::size_t v = 0; v < V; ++v)
     {
       std::size_t last = none;
-      if(HE_.for_each_incoming(v, [&](std::size_t h) { cw_edges[v].push_back(C_.face_edges[h / 3][h % 3]); last = h; }))
-        cw_edges[v].push_back(C_.face_edges[last / 3][(last % 3 + 1) % 3]);   // the other border edge
+      if(HE_.for_each_incoming(v, [&](std::size_t h) { cw_edges[v].push_back(C_->face_edges[h / 3][h % 3]); last = h; }))
+        cw_edges[v].push_back(C_->face_edges[last / 3][(last % 3 + 1) % 3]);   // the other border edge
     }
     auto ccw_angle_at_vertex = [&](std::size_t z, std::size_t out, std::size_t in) {
       const std::vector<std::size_t>& L = cw_edges[z];
@@ -431,8 +432,8 @@ private:
     };
     auto ccw_angle_at_face = [&](std::size_t z, std::size_t out, std::size_t in) {
       std::size_t ko = 0, ki = 0;
-      while(C_.face_edges[z][ko] != out) ++ko;
-      while(C_.face_edges[z][ki] != in) ++ki;
+      while(C_->face_edges[z][ko] != out) ++ko;
+      while(C_->face_edges[z][ki] != in) ++ki;
       return (ki + 3 - ko) % 3;
     };
     auto step_of = [&](std::size_t s, std::size_t g) {
@@ -531,7 +532,7 @@ private:
         const std::size_t h = 3 * t + k, o = HE_.opposite[h];
         if(o == none) continue;   // the border
         const std::size_t a = 6 * t + 2 * k, u = o / 3;
-        const std::size_t b = flag_of(u, C_.face_edges[t][k], C_.face_vertices[t][k]);
+        const std::size_t b = flag_of(u, C_->face_edges[t][k], C_->face_vertices[t][k]);
         into_[h] = face_flag_transition_[a] * flag_transition(a, b) * face_flag_transition_[b].inverse();
       }
     if(!error_.empty()) return;
@@ -575,7 +576,7 @@ private:
       for(std::size_t k = 0; k < 3; ++k)
       {
         if(HE_.opposite[3 * t + k] != none) continue;
-        const std::size_t e = C_.face_edges[t][k];
+        const std::size_t e = C_->face_edges[t][k];
         for(std::size_t fl : {6 * t + 2 * k, 6 * t + 2 * k + 1})
         {
           const std::size_t x = flag_slot_[fl];
@@ -585,7 +586,7 @@ private:
           if(saddle_index_[e] == none)
           {
             if(stack.empty()) { error_ = "border edge " + std::to_string(e) + " carries no separatrix"; return; }
-            const bool x_left = C_.face_vertices[t][(k + 2) % 3] == edge_vertex_[e];
+            const bool x_left = C_->face_vertices[t][(k + 2) % 3] == edge_vertex_[e];
             const std::size_t outer = x_left ? stack.back() : stack.front();
             if(!collapsed_[outer / 4] || outer % 4 != (x_left ? 3u : 1u))
             {
@@ -599,12 +600,12 @@ private:
             if(x_left)
             {
               b = alias_[outer];
-              T = across_stack(stack, 0, stack.size() - 1, x, b, e);
+              T = across_stack(stack.data(), 0, stack.size() - 1, x, b, e);
             }
             else
             {
               b = alias_[4 * (outer / 4)];
-              T = across_stack(stack, 1, stack.size(), b, x, e).inverse();
+              T = across_stack(stack.data(), 1, stack.size(), b, x, e).inverse();
             }
             if(!error_.empty()) return;
           }
@@ -650,13 +651,13 @@ private:
     const std::size_t t = fl / 6, k = (fl % 6) / 2, j = fl % 2;
     if(a == 0) return fl ^ 1;
     if(a == 1) return j == 0 ? 6 * t + 2 * ((k + 1) % 3) + 1 : 6 * t + 2 * ((k + 2) % 3);
-    const std::size_t e = C_.face_edges[t][k], u = C_.other_face(e, t);
-    const std::size_t v = C_.face_vertices[t][j == 0 ? k : (k + 2) % 3];
+    const std::size_t e = C_->face_edges[t][k], u = C_->other_face(e, t);
+    const std::size_t v = C_->face_vertices[t][j == 0 ? k : (k + 2) % 3];
     return u == none ? none : flag_of(u, e, v);
   }
   bool wall(std::size_t fl, int a) const
   {
-    const std::size_t e = C_.face_edges[fl / 6][(fl % 6) / 2];
+    const std::size_t e = C_->face_edges[fl / 6][(fl % 6) / 2];
     if(a == 1) return false;
     if(saddle_index_[e] != none) return true;
     return a == 0 ? !dual_stack_[e].empty() : !primal_stack_[e].empty();
@@ -676,45 +677,50 @@ private:
       return within_cell(sx, sy);
     }
     // the stack of arcs on the wall, left to right, and whether x is on its left
-    const std::size_t t = x / 6, k = (x % 6) / 2, e = C_.face_edges[t][k];
-    std::vector<std::size_t> stack;
+    const std::size_t t = x / 6, k = (x % 6) / 2, e = C_->face_edges[t][k];
+    // (a pointer into the stored stacks: copying them was a tenth of the atlas)
+    std::size_t saddle_arc = none;
+    const std::size_t* stack = &saddle_arc;
+    std::size_t stack_size = 1;
     bool x_left;
     if(saddle_index_[e] != none)
     {
       // arcs leaving the saddle's centre: (q = 0) into t0, (2) into t1, (1) to a, (3) to b
       const std::size_t ks = saddle_index_[e];
-      const std::size_t t0 = C_.edge_faces[e][0];
+      const std::size_t t0 = C_->edge_faces[e][0];
       std::size_t i = 0;
-      while(C_.face_edges[t0][i] != e) ++i;
-      const std::size_t va = C_.face_vertices[t0][(i + 2) % 3];
+      while(C_->face_edges[t0][i] != e) ++i;
+      const std::size_t va = C_->face_vertices[t0][(i + 2) % 3];
       if(a == 0)
       {
-        stack = {4 * ks + (t == t0 ? 0 : 2)};
+        saddle_arc = 4 * ks + (t == t0 ? 0 : 2);
         x_left = x % 2 == 1;                    // travelling into the face: v_{k-1}'s flag on the left
       }
       else
       {
-        const std::size_t v = C_.face_vertices[t][x % 2 == 0 ? k : (k + 2) % 3];
-        stack = {4 * ks + (v == va ? 1 : 3)};
+        const std::size_t v = C_->face_vertices[t][x % 2 == 0 ? k : (k + 2) % 3];
+        saddle_arc = 4 * ks + (v == va ? 1 : 3);
         x_left = (v == va) ? t != t0 : t == t0; // towards a the left face is t1; towards b, t0
       }
     }
     else if(a == 0)
     {
-      stack = dual_stack_[e];
+      stack = dual_stack_[e].data();
+      stack_size = dual_stack_[e].size();
       const std::size_t u = edge_face_[e];     // the arcs run from u through e
       x_left = (t == u) ? x % 2 == 0 : x % 2 == 1;
     }
     else
     {
-      stack = primal_stack_[e];
+      stack = primal_stack_[e].data();
+      stack_size = primal_stack_[e].size();
       const std::size_t w = edge_vertex_[e];   // the arcs run from w along e
-      x_left = C_.face_vertices[t][(k + 2) % 3] == w;   // e_k runs w → other in t: t on the left
+      x_left = C_->face_vertices[t][(k + 2) % 3] == w;   // e_k runs w → other in t: t on the left
     }
-    if(stack.empty()) { error_ = "internal: a wall without arcs at edge " + std::to_string(e); return {}; }
+    if(stack_size == 0) { error_ = "internal: a wall without arcs at edge " + std::to_string(e); return {}; }
     const std::size_t L = x_left ? sx : sy, R = x_left ? sy : sx;
     // left of arc 4k+q is slot 4k+q, right of it slot 4k+q−1
-    const Chart_transition T = across_stack(stack, 0, stack.size(), L, R, e);   // chart of R → chart of L
+    const Chart_transition T = across_stack(stack, 0, stack_size, L, R, e);   // chart of R → chart of L
     return x_left ? T : T.inverse();
   }
 
@@ -722,7 +728,7 @@ private:
   // of a stack (left to right; L left of the first, R right of the last). Left of arc 4k+q is
   // slot 4k+q, right of it slot 4k+q−1; across a collapsed saddle's ascending arc (q = 0) the
   // quadrants are the aliases, joined the way round the maximum.
-  Chart_transition across_stack(const std::vector<std::size_t>& stack, std::size_t first, std::size_t last, std::size_t L,
+  Chart_transition across_stack(const std::size_t* stack, std::size_t first, std::size_t last, std::size_t L,
                                 std::size_t R, std::size_t e)
   {
     Chart_transition T;
@@ -748,7 +754,8 @@ private:
     return T * within_cell(current, R);
   }
 
-  internal::Triangle_complex C_;
+  std::shared_ptr<const internal::Mesh_connectivity> mesh_;   // shared with the complex (and its copies)
+  const internal::Triangle_complex* C_;
   Triangle_halfedges HE_;
   int d_;
   std::string error_;

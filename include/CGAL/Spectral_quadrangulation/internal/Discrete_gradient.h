@@ -118,6 +118,7 @@ inline Discrete_gradient process_lower_stars(const Triangle_complex& C, const st
     std::size_t id;
     std::array<std::size_t, 2> key;   // key[1] unused (0) for an edge
     bool done = false;                // paired or critical
+    std::array<std::size_t, 2> lower = {no_cell, no_cell};   // a face's two edges through x (star slots)
   };
   auto less = [](const Cell& a, const Cell& b) {
     if(a.key[0] != b.key[0]) return a.key[0] < b.key[0];
@@ -151,14 +152,18 @@ inline Discrete_gradient process_lower_stars(const Triangle_complex& C, const st
         if(!star[i].is_face && star[i].id == e) return i;
       return no_cell;
     };
-    auto lower_faces = [&](const Cell& c, std::array<std::size_t, 2>& slots) {
+    // found once per face (the searches were most of the time when repeated for every coface query)
+    for(Cell& c : star)
+    {
+      if(!c.is_face) continue;
       std::size_t k = 0;
       for(std::size_t e : C.face_edges[c.id])
       {
         const auto& ev = C.edge_vertices[e];
-        if(ev[0] == x || ev[1] == x) slots[k++] = edge_slot(e);
+        if(ev[0] == x || ev[1] == x) c.lower[k++] = edge_slot(e);
       }
-    };
+    }
+    auto lower_faces = [&](const Cell& c, std::array<std::size_t, 2>& slots) { slots = c.lower; };
     auto unpaired_faces = [&](const Cell& c, std::size_t& last) {
       if(!c.is_face) return std::size_t(0);   // an edge's only lower-star face would be x itself
       std::array<std::size_t, 2> s;
