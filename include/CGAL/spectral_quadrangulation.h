@@ -1158,9 +1158,9 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   }
   // the next candidates are also tried, three at most, when over one quad in 200 stays inverted
   // (mech-holes-shark: 40 of 5247, at a node of valence 7 on a hole's rim where the
-  // parameterization folds); one is then taken with fewer inverted quads if no farther (one in
-  // 500 and all seven candidates, with up to 1 % allowed: beetle 83 → 51, but 4 times as long,
-  // and 83 → 67 with three at 0.8 % instead of 0.3 %)
+  // parameterization folds); one is then taken with fewer inverted quads if no farther, or at
+  // most 5 % farther (one in 500 and all seven candidates, with up to 1 % allowed: beetle
+  // 83 → 51, but 4 times as long, and 83 → 67 with three at 0.8 % instead of 0.3 %)
   auto many_inverted = [&](const Layout_trial& T) { return T.inverted > T.soup.quads.size() / 200; };
   // the candidates' layouts do not depend on one another: with more than one thread the next two
   // go through the chain at once (the second perhaps in vain) and are then read in band order as
@@ -1202,9 +1202,11 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     if(!C.trial) continue;
     Quasi_dual_atlas& A = *C.atlas;
     Layout_trial& T = *C.trial;
-    // no worse in either figure and better in one
-    const bool better = T.distance <= best.distance && T.inverted <= best.inverted &&
-                        (T.distance < best.distance || T.inverted < best.inverted);
+    // no worse in either figure and better in one; or fewer inverted quads and at most 5 %
+    // farther (mech-holes-shark: 18 inverted at 1.16 % against 27 at 1.13 %)
+    const bool better = (T.distance <= best.distance && T.inverted <= best.inverted &&
+                         (T.distance < best.distance || T.inverted < best.inverted)) ||
+                        (T.inverted < best.inverted && T.distance <= 1.05 * best.distance);
     if(!better) continue;
     adopt(std::move(T), std::move(A));
     used_field = &alternative.field;

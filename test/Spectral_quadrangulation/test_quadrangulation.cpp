@@ -1715,10 +1715,12 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   BOOST_TEST(flat_before > 100u);
   BOOST_TEST(10 * flat_after <= flat_before, flat_after << " flat border nodes left of " << flat_before);
   BOOST_TEST(after <= before);
-  // (measured: 7 of 12 888, 11 without the untangling; 17 before a node of one quad moved onto a
-  // square's corner next to it, 188 before the border nodes of one quad were removed)
+  // (measured: 2 of 12 888, a 180° corner at a square's border node and one on the hemisphere;
+  // 7 before the nodes out of order along the border went between their neighbours, five of
+  // them folded at a square's corner; 17 before a node of one quad moved onto a square's corner
+  // next to it, 188 before the border nodes of one quad were removed)
   BOOST_TEST(after < after_collapses);
-  BOOST_TEST(1500 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
+  BOOST_TEST(5000 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
   // every one within issue 5's 1 % of the diagonal (the hemisphere's trial 3 was 1.65 % without
   // the fit and the rotations, 0.62 % with them; the squares lie on their plane)
   std::sort(distances.begin(), distances.end());
@@ -2492,12 +2494,11 @@ BOOST_AUTO_TEST_CASE(shared_data)
     // since the fit to the input (rocker-arm was 1.29 % before it) and, for flatmesh, the
     // untangling (1.14 %: a quad folded over one of its small holes)
     BOOST_TEST(Qm.hausdorff_relative < 0.01, name);
-    // under one inverted quad in 1000 (issue 6 asks for none; flatmesh had 5 of 1931 and dome
-    // 9 of 5052 before the border nodes of one quad were removed), and none but on face.off since
-    // the untangling (face.off: a fan of slivers at a border node is left; rocker-arm and
-    // flatmesh had one each before it)
-    BOOST_TEST(1000 * Qm.inverted_quads < Qm.quads, name << ": " << Qm.inverted_quads << " inverted");
-    if(std::string(name) != "face.off") BOOST_TEST(Qm.inverted_quads == 0u, name);
+    // no inverted quad (issue 6): flatmesh had 5 of 1931 and dome 9 of 5052 before the border
+    // nodes of one quad were removed, rocker-arm and flatmesh one each before the untangling,
+    // face.off 3 of 24475 (slivers at a border node) before the nodes out of order along the
+    // border went between their neighbours
+    BOOST_TEST(Qm.inverted_quads == 0u, name << ": " << Qm.inverted_quads << " inverted");
     if(std::string(name) == "flatmesh.off" || std::string(name) == "rocker-arm.off") BOOST_TEST(R.untangled_points > 0u, name);
     if(!CGAL::is_closed(m)) BOOST_TEST(atlas::border_gap(q, m) < 1e-9, name);
   }

@@ -391,6 +391,45 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       if(is_node[ring[i]]) anchors.push_back(i);
     if(anchors.empty()) anchors.push_back(0);
     const std::size_t R = ring.size();
+    // a node whose closest place is not between those of the nodes before and after it on the
+    // ring (a maximum moved onto the border sits off it, and its closest place may fall beyond
+    // its neighbour: the ring then folds there and the quads between fold with it) goes between
+    // them, as far along as it is along the ring; of two such neighbours the one farther off the
+    // border moves (the random fields of atlas/fine_random_fields_with_border: five quads folded
+    // at a square's corner). Not when most nodes are out of order (a ring against its loop).
+    if(anchors.size() >= 3)
+    {
+      const std::size_t A = anchors.size();
+      auto forward = [&](const Loop& L, double a, double b) {
+        const double g = std::fmod(b - a, L.length);
+        return g < 0 ? g + L.length : g;
+      };
+      std::vector<char> out_of_order(A, 0);
+      std::vector<double> off(A, 0);
+      std::size_t count = 0;
+      for(std::size_t a = 0; a < A; ++a)
+      {
+        const std::size_t p = anchors[(a + A - 1) % A], i = anchors[a], n = anchors[(a + 1) % A];
+        if(place[p].loop != place[i].loop || place[n].loop != place[i].loop) continue;
+        const Loop& L = loops[place[i].loop];
+        const double through = forward(L, place[p].t, place[i].t) + forward(L, place[i].t, place[n].t);
+        out_of_order[a] = through > forward(L, place[p].t, place[n].t) + 1e-9 * L.length;
+        off[a] = distance(extracted[i], S.points[ring[i]]);
+        count += out_of_order[a];
+      }
+      if(2 * count < A)
+        for(std::size_t a = 0; a < A; ++a)
+        {
+          const std::size_t ap = (a + A - 1) % A, an = (a + 1) % A;
+          if(!out_of_order[a] || (out_of_order[ap] && off[ap] > off[a]) || (out_of_order[an] && off[an] >= off[a])) continue;
+          const std::size_t p = anchors[ap], i = anchors[a], n = anchors[an];
+          const Loop& L = loops[place[i].loop];
+          const double steps = double((i + R - p) % R), all = double((n + R - p) % R);
+          place[i].t = place[p].t + forward(L, place[p].t, place[n].t) * steps / all;
+          S.points[ring[i]] = point_at(L, place[i].t);
+          out_of_order[a] = 0;
+        }
+    }
     // a node of one quad (a convex corner of the layout) moves onto the nearest sharp corner of
     // the border no farther than its farther neighbour on the border: left in the side next to
     // the node, the corner bends it and the node's corner is 180° (a node three steps from a
