@@ -133,7 +133,11 @@ public:
   /// For a flag on a border edge: the line of the border side it lies on, in its face's chart,
   /// as (axis, value, 1): coordinate `axis` equals `value`; (0, 0, 0) for other flags. Flag
   /// 6t + 2k + j is at vertex v_k (j = 0) or v_{k−1} (j = 1) of edge e_k of face t.
-  const std::array<double, 3>& border_line(std::size_t fl) const { return border_line_[fl]; }
+  const std::array<double, 3>& border_line(std::size_t fl) const
+  {
+    static const std::array<double, 3> no_line{{0., 0., 0.}};
+    return fl < border_line_.size() ? border_line_[fl] : no_line;   // none stored without a border
+  }
   /// Whether side j of quad k lies on the mesh border.
   bool is_border_side(std::size_t k, int j) const { return quads_[k].neighbor[j] == none; }
   /// The fixed position, in the chart of face h / 3, of the node at corner h (vertex v_k of
@@ -571,7 +575,9 @@ private:
 
     // border lines: each border edge lies on the border side of the cell next to the border
     // (beyond the arcs merged onto it), a line u = const or v = const in its face's chart
-    border_line_.assign(flags, {0., 0., 0.});
+    // (stored only with a border: on closed meshes these 24 bytes a flag were a tenth of the atlas)
+    if(std::find(HE_.opposite.begin(), HE_.opposite.end(), none) != HE_.opposite.end())
+      border_line_.assign(flags, {0., 0., 0.});
     for(std::size_t t = 0; t < F; ++t)
       for(std::size_t k = 0; k < 3; ++k)
       {
