@@ -684,7 +684,7 @@ private:
     }
     // the stack of arcs on the wall, left to right, and whether x is on its left
     const std::size_t t = x / 6, k = (x % 6) / 2, e = C_->face_edges[t][k];
-    // (a pointer into the stored stacks: copying them was a tenth of the atlas)
+    // (a pointer into the stored stacks, not a copy of one per flag pair)
     std::size_t saddle_arc = none;
     const std::size_t* stack = &saddle_arc;
     std::size_t stack_size = 1;
