@@ -1715,12 +1715,14 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   BOOST_TEST(flat_before > 100u);
   BOOST_TEST(10 * flat_after <= flat_before, flat_after << " flat border nodes left of " << flat_before);
   BOOST_TEST(after <= before);
-  // (measured: 2 of 12 888, a 180° corner at a square's border node and one on the hemisphere;
-  // 7 before the nodes out of order along the border went between their neighbours, five of
-  // them folded at a square's corner; 17 before a node of one quad moved onto a square's corner
-  // next to it, 188 before the border nodes of one quad were removed)
+  // (measured: 1 of 12 888, on the hemisphere, a node of one quad left on its border; 2 before
+  // a node of one quad moved onto the only convex corner within three points (a square's corner
+  // two points away: three of its quad's points on one line); 7 before the nodes out of order
+  // along the border went between their neighbours, five of them folded at a square's corner;
+  // 17 before a node of one quad moved onto a square's corner next to it, 188 before the border
+  // nodes of one quad were removed)
   BOOST_TEST(after < after_collapses);
-  BOOST_TEST(5000 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
+  BOOST_TEST(10000 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
   // every one within issue 5's 1 % of the diagonal (the hemisphere's trial 3 was 1.65 % without
   // the fit and the rotations, 0.62 % with them; the squares lie on their plane)
   std::sort(distances.begin(), distances.end());

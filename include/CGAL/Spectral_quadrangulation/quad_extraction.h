@@ -268,6 +268,7 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
     std::vector<std::size_t> vertex;
     std::vector<double> arc;      // arc length at each vertex
     std::vector<double> corner;   // arc lengths of the sharp corners (turn > 45°), increasing
+    std::vector<char> convex;     // whether each corner turns towards the surface (a left turn)
     double length = 0;
   };
   std::vector<Loop> loops;
@@ -304,9 +305,37 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
     // a sharp turn that the chords two and three steps away see too: not a tooth of a jagged
     // border (a hemisphere cut along its mesh edges has hundreds, which took all the points
     // next to a node, leaving one edge for the rest of the side)
+    auto turns_left = [&](std::size_t i, std::size_t k) {   // about the normal of the faces at the vertex
+      const std::size_t v = L.vertex[i];
+      const auto& p = geometry.point[L.vertex[(i + m - k % m) % m]];
+      const auto& x = geometry.point[v];
+      const auto& q = geometry.point[L.vertex[(i + k) % m]];
+      std::array<double, 3> n{0., 0., 0.};
+      for(std::size_t f : C.vertex_faces[v])
+      {
+        const auto& a = geometry.point[C.face_vertices[f][0]];
+        const auto& b = geometry.point[C.face_vertices[f][1]];
+        const auto& c = geometry.point[C.face_vertices[f][2]];
+        for(int j = 0; j < 3; ++j)
+        {
+          const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+          n[j] += (b[j1] - a[j1]) * (c[j2] - a[j2]) - (b[j2] - a[j2]) * (c[j1] - a[j1]);
+        }
+      }
+      double turn = 0;
+      for(int j = 0; j < 3; ++j)
+      {
+        const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+        turn += n[j] * ((x[j1] - p[j1]) * (q[j2] - x[j2]) - (x[j2] - p[j2]) * (q[j1] - x[j1]));
+      }
+      return turn > 0;
+    };
     for(std::size_t i = 0; i < m && m > 2; ++i)
       if(turns_over(i, 1, CGAL_PI / 4) && (m < 8 || (turns_over(i, 2, CGAL_PI / 6) && turns_over(i, 3, CGAL_PI / 6))))
+      {
         L.corner.push_back(L.arc[i]);
+        L.convex.push_back(turns_left(i, m < 8 ? 1 : 2));
+      }
     if(L.length > 0) loops.push_back(std::move(L));
   }
   if(loops.empty()) return;
@@ -439,6 +468,9 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       const double g = std::fmod(std::abs(a - b), L.length);
       return (std::min)(g, L.length - g);
     };
+    auto on_arc = [&](const Loop& L, double c, double a, double b) {   // c on the shorter arc from a to b
+      return arc_gap(L, c, a) + arc_gap(L, c, b) <= arc_gap(L, a, b) * (1 + 1e-9) + 1e-12 * L.length;
+    };
     for(std::size_t i : anchors)
     {
       if(R < 3 || !is_node[ring[i]] || quads_at[ring[i]] != 1) continue;
@@ -451,6 +483,32 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       const double t = place[i].t;
       for(double c : L.corner)
         if(arc_gap(L, c, t) < nearest) { nearest = arc_gap(L, c, t); place[i].t = c; }
+      // none that near: the only corner between the node's neighbour nodes, if it is convex and
+      // within three points of the node (a node two points from a square's corner made a quad of
+      // three points on one line, which no move opens; not onto the concave corners of holes:
+      // mech-holes-shark, two more quads inverted)
+      if(place[i].t == t)
+      {
+        std::size_t corners = 0;
+        double onto = t;
+        for(std::size_t step : {R - 1, std::size_t(1)})
+        {
+          std::size_t j = i, within = i, k = 0;
+          for(std::size_t next = (i + step) % R; next != i && place[next].loop == place[i].loop; next = (next + step) % R)
+          {
+            j = next;
+            if(++k <= 3) within = j;
+            if(is_node[ring[j]]) break;
+          }
+          for(std::size_t c = 0; c < L.corner.size(); ++c)
+            if(j != i && on_arc(L, L.corner[c], t, place[j].t))
+            {
+              ++corners;
+              if(L.convex[c] && on_arc(L, L.corner[c], t, place[within].t)) onto = L.corner[c];
+            }
+        }
+        if(corners == 1) place[i].t = onto;
+      }
       S.points[ring[i]] = point_at(L, place[i].t);
     }
     // nodes that land on one place (points beyond a convex corner of the input border all have
@@ -1071,7 +1129,6 @@ inline std::vector<char> points_on_interior_features(const Quad_soup& soup, cons
   return on_feature;
 }
 
-// The number of inverted quads of `soup` (scaled Jacobian ≤ 0).
 // Whether y, the new place of a border point now at x, stays a tenth of the mean distance from x
 // to its border neighbours away from each of them (the relaxation's and the fit's slides: the
 // scaled Jacobian a move is judged by does not see a short edge; beyond a convex corner of the
@@ -1089,6 +1146,7 @@ bool apart_from_border_neighbours(const Point& x, const Point& y, const Neighbou
   return true;
 }
 
+// The number of inverted quads of `soup` (scaled Jacobian ≤ 0).
 inline std::size_t inverted_quads(const Quad_soup& soup)
 {
   std::size_t count = 0;
