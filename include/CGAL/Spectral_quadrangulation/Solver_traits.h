@@ -93,10 +93,15 @@ public:
   void factor(const Eigen::SparseMatrix<double>& A, const std::string& what = "SPD system")
   {
     n_ = static_cast<std::size_t>(A.rows());
-    matrix_ = std::make_unique<LA_matrix>(n_);
-    for(Eigen::Index k = 0; k < A.outerSize(); ++k)
-      for(Eigen::SparseMatrix<double>::InnerIterator it(A, k); it; ++it)
-        matrix_->set_coef(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(it.col()), it.value(), true);
+    if constexpr(std::is_same<LA_matrix, CGAL::Eigen_sparse_matrix<double>>::value)
+      matrix_ = std::make_unique<LA_matrix>(A);   // CGAL's Eigen matrix wraps a copy (entry by entry took a tenth of the constrained solve)
+    else
+    {
+      matrix_ = std::make_unique<LA_matrix>(n_);
+      for(Eigen::Index k = 0; k < A.outerSize(); ++k)
+        for(Eigen::SparseMatrix<double>::InnerIterator it(A, k); it; ++it)
+          matrix_->set_coef(static_cast<std::size_t>(it.row()), static_cast<std::size_t>(it.col()), it.value(), true);
+    }
     typename LinearAlgebraTraits::NT d;
     if(!la_.factor(*matrix_, d))
       throw Quadrangulation_failure("Spectral_quadrangulation: factorization of the " + what + " failed");
