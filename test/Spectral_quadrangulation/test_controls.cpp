@@ -162,6 +162,46 @@ double covered_share(const Mesh& m, const Eigen::VectorXd& f, std::size_t target
 
 BOOST_AUTO_TEST_SUITE(constrained_eigenproblem)
 
+BOOST_AUTO_TEST_CASE(assembly_is_eigens_expression_bit_for_bit)
+{
+  // A = L·R + w1·G1ᵀG1 + w2·G2ᵀG2 on random sparse factors (entries in one term only, rows of G
+  // empty, explicit zeros): the same pattern and the same doubles as Eigen's expression, so the
+  // factorization and the outputs do not change with the faster assembly
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> value(-1., 1.);
+  std::uniform_int_distribution<int> index(0, 59);
+  typedef Eigen::SparseMatrix<double> M;
+  typedef Eigen::SparseMatrix<double, Eigen::RowMajor> RM;
+  auto random_matrix = [&](int per_column, bool zeros) {
+    std::vector<Eigen::Triplet<double>> t;
+    for(int j = 0; j < 60; ++j)
+      for(int k = 0; k < per_column; ++k) t.emplace_back(index(rng), j, zeros && k == 0 ? 0. : value(rng));
+    M m(60, 60);
+    m.setFromTriplets(t.begin(), t.end());
+    return m;
+  };
+  const M L = random_matrix(3, true), R = random_matrix(4, false);
+  RM G1 = random_matrix(5, false), G2 = random_matrix(2, true);
+  G2.prune([](Eigen::Index r, Eigen::Index, double) { return r % 3 != 0; });   // some rows empty
+  G1.makeCompressed();
+  G2.makeCompressed();
+  const double w1 = 0.3, w2 = 1.7;
+  M expected = L * R;
+  expected += w1 * M(M(M(G1).transpose()) * M(G1));
+  expected += w2 * M(M(M(G2).transpose()) * M(G2));
+  expected.makeCompressed();
+  const M A = SQ::internal::product_plus_grams(L, R, {{w1, &G1}, {w2, &G2}});
+  BOOST_TEST_REQUIRE(A.nonZeros() == expected.nonZeros());
+  BOOST_TEST(std::equal(A.outerIndexPtr(), A.outerIndexPtr() + 61, expected.outerIndexPtr()));
+  BOOST_TEST(std::equal(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros(), expected.innerIndexPtr()));
+  std::size_t differing = 0;
+  for(Eigen::Index k = 0; k < A.nonZeros(); ++k) differing += A.valuePtr()[k] != expected.valuePtr()[k];
+  BOOST_TEST(differing == 0u);
+  // without Gram terms: the product alone
+  const M P = SQ::internal::product_plus_grams(L, R, {});
+  BOOST_TEST((P - M(L * R)).norm() == 0.);
+}
+
 BOOST_AUTO_TEST_CASE(residual_identity_and_plain_inverse_iteration)
 {
   // T3.1: ‖L̂ φ_i‖² = (λ − λ_i)² for D-normalised eigenpairs; T3.2: without penalties the iteration

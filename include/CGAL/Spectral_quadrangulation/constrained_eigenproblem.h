@@ -139,6 +139,100 @@ struct Penalty_rows
   Eigen::SparseMatrix<double, Eigen::RowMajor> orient, align;
 };
 
+// A = L·R + Σ w_t·(G_tᵀ G_t) for column-major L, R and row-major G_t, each product summed in the
+// order of Eigen's (column j of L·R: L's columns k of R's column j, k ascending), each sum
+// as Eigen's (x + w·y, a term alone as it is): the matrix Eigen's expression gives, bit for bit,
+// in a third of its time (bunny00: 0.28 s with Eigen's, whose products sort their columns by
+// transposing twice, with a product of a transpose for each Gram matrix).
+inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<double>& L, const Eigen::SparseMatrix<double>& R,
+                                                      const std::vector<std::pair<double, const Eigen::SparseMatrix<double, Eigen::RowMajor>*>>& grams)
+{
+  typedef Eigen::SparseMatrix<double> M;
+  const Eigen::Index n = L.rows(), m = R.cols();
+  struct Factor { const M* left; M right; double weight; };
+  std::vector<Factor> terms;
+  terms.push_back({&L, M(), 1.});
+  std::vector<M> transposed;   // Gᵀ column-major: G's row-major storage as it is
+  transposed.reserve(grams.size());
+  for(const auto& [w, G] : grams)
+  {
+    transposed.emplace_back(G->transpose());
+    terms.push_back({&transposed.back(), M(*G), w});
+  }
+  const std::size_t T = terms.size();
+  // per term: the entries of column j (dense accumulators; the column each row was last met in)
+  std::vector<std::vector<double>> value(T, std::vector<double>(static_cast<std::size_t>(n), 0.));
+  std::vector<std::vector<Eigen::Index>> mark(T, std::vector<Eigen::Index>(static_cast<std::size_t>(n), -1));
+  std::vector<Eigen::Index> seen(static_cast<std::size_t>(n), -1);
+  std::vector<M::StorageIndex> merged;
+  // written straight into A, reserved for the most entries the products can have (pages never
+  // written cost nothing; growing and copying the arrays took as long as the products)
+  Eigen::Index bound = 0;
+  for(std::size_t t = 0; t < T; ++t)
+  {
+    const M& left = *terms[t].left;
+    const M& right = t == 0 ? R : terms[t].right;
+    for(Eigen::Index j = 0; j < m; ++j)
+      for(M::InnerIterator r(right, j); r; ++r)
+        bound += left.outerIndexPtr()[r.index() + 1] - left.outerIndexPtr()[r.index()];
+  }
+  M A(n, m);
+  A.resizeNonZeros((std::min)(bound, n * m));
+  M::StorageIndex* const outer = A.outerIndexPtr();
+  M::StorageIndex* const inner = A.innerIndexPtr();
+  double* const values = A.valuePtr();
+  M::StorageIndex count = 0;
+  outer[0] = 0;
+  for(Eigen::Index j = 0; j < m; ++j)
+  {
+    merged.clear();
+    for(std::size_t t = 0; t < T; ++t)
+    {
+      const M& left = *terms[t].left;
+      const M& right = t == 0 ? R : terms[t].right;
+      std::vector<double>& v = value[t];
+      std::vector<Eigen::Index>& mk = mark[t];
+      for(M::InnerIterator r(right, j); r; ++r)
+        for(M::InnerIterator l(left, r.index()); l; ++l)
+        {
+          const std::size_t i = static_cast<std::size_t>(l.index());
+          if(mk[i] != j)
+          {
+            mk[i] = j;
+            v[i] = l.value() * r.value();
+            if(seen[i] != j)
+            {
+              seen[i] = j;
+              merged.push_back(static_cast<M::StorageIndex>(i));
+            }
+          }
+          else
+            v[i] += l.value() * r.value();
+        }
+    }
+    std::sort(merged.begin(), merged.end());
+    for(M::StorageIndex i : merged)
+    {
+      const std::size_t k = static_cast<std::size_t>(i);
+      bool has = mark[0][k] == j;
+      double x = has ? value[0][k] : 0.;
+      for(std::size_t t = 1; t < T; ++t)
+      {
+        if(mark[t][k] != j) continue;
+        const double y = terms[t].weight * value[t][k];
+        x = has ? x + y : y;
+        has = true;
+      }
+      inner[count] = i;
+      values[count] = x;
+      ++count;
+    }
+    outer[j + 1] = count;
+  }
+  A.resizeNonZeros(count);
+  return A;
+}
+
 // Which orientation rows: the paper's c_uv, or for a stripe field λ c_v² (along u) or λ c_u².
 enum class Orientation_rows { hessian, along_u, along_v };
 
@@ -302,18 +396,20 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
   Eigen::SparseMatrix<double> SD = S;
   for(Eigen::Index k = 0; k < SD.outerSize(); ++k)
     for(Eigen::SparseMatrix<double>::InnerIterator it(SD, k); it; ++it) it.valueRef() /= D[k];
-  Eigen::SparseMatrix<double> A = SD * S;
   const Penalty_rows P = internal::penalty_rows(ops, (std::max)(lambda, 1e-300), o, rows);
   const double w1 = 0.25 * o.orientation_weight, w2 = 0.25 * o.alignment_weight;
-  auto gram = [](const Eigen::SparseMatrix<double, Eigen::RowMajor>& Q) {   // QᵀQ
-    const Eigen::SparseMatrix<double> Qc = Q;
-    return Eigen::SparseMatrix<double>(Eigen::SparseMatrix<double>(Qc.transpose()) * Qc);
-  };
-  if(w1 > 0) A += w1 * gram(P.orient);
-  if(w2 > 0 && o.alignment.size() > 0) A += w2 * gram(P.align);
+  std::vector<std::pair<double, const Eigen::SparseMatrix<double, Eigen::RowMajor>*>> grams;
+  if(w1 > 0) grams.push_back({w1, &P.orient});
+  if(w2 > 0 && o.alignment.size() > 0) grams.push_back({w2, &P.align});
+  Eigen::SparseMatrix<double> A = product_plus_grams(SD, S, grams);
   // guards exact singularity (λ an eigenvalue and no penalty), far below the iteration's scale
   const double eps = 1e-10 * A.diagonal().sum() / D.sum();
-  A += eps * ops.mass_matrix();
+  {
+    // in place (the mass matrix's entries are among A's): a new matrix cost its pages again
+    const Eigen::SparseMatrix<double> M = ops.mass_matrix();
+    for(Eigen::Index k = 0; k < M.outerSize(); ++k)
+      for(Eigen::SparseMatrix<double>::InnerIterator it(M, k); it; ++it) A.coeffRef(it.row(), k) += eps * it.value();
+  }
   A.makeCompressed();
   const double seconds_assembly = std::chrono::duration<double>(Clock::now() - t0).count();
 
