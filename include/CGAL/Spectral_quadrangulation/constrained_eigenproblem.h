@@ -142,8 +142,8 @@ struct Penalty_rows
 // A = L·R + Σ w_t·(G_tᵀ G_t) for column-major L, R and row-major G_t, each product summed in the
 // order of Eigen's (column j of L·R: L's columns k of R's column j, k ascending), each sum
 // as Eigen's (x + w·y, a term alone as it is): the matrix Eigen's expression gives, bit for bit,
-// in a third of its time (bunny00: 0.28 s with Eigen's, whose products sort their columns by
-// transposing twice, with a product of a transpose for each Gram matrix).
+// in half its time (bunny00: 0.28 → 0.14 s; Eigen's products sort their columns by transposing
+// twice, and each Gram matrix took a transpose of its own).
 inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<double>& L, const Eigen::SparseMatrix<double>& R,
                                                       const std::vector<std::pair<double, const Eigen::SparseMatrix<double, Eigen::RowMajor>*>>& grams)
 {

@@ -302,10 +302,8 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       }
       return a2 > 0 && b2 > 0 && dot < std::cos(angle) * std::sqrt(a2 * b2);
     };
-    // a sharp turn that the chords two and three steps away see too: not a tooth of a jagged
-    // border (a hemisphere cut along its mesh edges has hundreds, which took all the points
-    // next to a node, leaving one edge for the rest of the side)
-    auto turns_left = [&](std::size_t i, std::size_t k) {   // about the normal of the faces at the vertex
+    // whether the border turns towards the surface at vertex i (about the normal of its faces)
+    auto turns_left = [&](std::size_t i, std::size_t k) {
       const std::size_t v = L.vertex[i];
       const auto& p = geometry.point[L.vertex[(i + m - k % m) % m]];
       const auto& x = geometry.point[v];
@@ -330,6 +328,9 @@ inline void place_border_points(Quad_soup& S, const Triangle_complex& C, const L
       }
       return turn > 0;
     };
+    // a sharp turn that the chords two and three steps away see too: not a tooth of a jagged
+    // border (a hemisphere cut along its mesh edges has hundreds, which took all the points
+    // next to a node, leaving one edge for the rest of the side)
     for(std::size_t i = 0; i < m && m > 2; ++i)
       if(turns_over(i, 1, CGAL_PI / 4) && (m < 8 || (turns_over(i, 2, CGAL_PI / 6) && turns_over(i, 3, CGAL_PI / 6))))
       {
