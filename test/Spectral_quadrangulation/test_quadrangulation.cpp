@@ -1628,7 +1628,7 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   // no layout border node of one quad left but at a corner or a few where a side would bend, the
   // output pure quads, a manifold disk (χ = 1) whose border lies on the input's and keeps the
   // square's corners, within 1 % of the input (after the fit and the rotations), its border edges
-  // evenly spread on the jagged hemisphere border, and under one quad in 1500 inverted over the
+  // evenly spread on the jagged hemisphere border, and under one quad in 10 000 inverted over the
   // set, the untangling leaving fewer than the collapses
   // (issue 5 asks for none; before the removal of those border nodes 1–3 % were left, every one
   // on the squares at such a node, a 180° corner no move or collapse opens)
