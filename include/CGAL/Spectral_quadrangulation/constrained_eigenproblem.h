@@ -149,15 +149,15 @@ inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<
 {
   typedef Eigen::SparseMatrix<double> M;
   const Eigen::Index n = L.rows(), m = R.cols();
-  struct Factor { const M* left; M right; double weight; };
-  std::vector<Factor> terms;
-  terms.push_back({&L, M(), 1.});
-  std::vector<M> transposed;   // Gᵀ column-major: G's row-major storage as it is
-  transposed.reserve(grams.size());
+  struct Factor { const M* left; const M* right; double weight; };
+  std::vector<Factor> terms{{&L, &R, 1.}};
+  std::vector<M> owned;   // per Gram matrix Gᵀ (G's row-major storage as it is) and G, column-major
+  owned.reserve(2 * grams.size());
   for(const auto& [w, G] : grams)
   {
-    transposed.emplace_back(G->transpose());
-    terms.push_back({&transposed.back(), M(*G), w});
+    owned.emplace_back(G->transpose());
+    owned.emplace_back(*G);
+    terms.push_back({&owned[owned.size() - 2], &owned.back(), w});
   }
   const std::size_t T = terms.size();
   // per term: the entries of column j (dense accumulators; the column each row was last met in)
@@ -171,7 +171,7 @@ inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<
   for(std::size_t t = 0; t < T; ++t)
   {
     const M& left = *terms[t].left;
-    const M& right = t == 0 ? R : terms[t].right;
+    const M& right = *terms[t].right;
     for(Eigen::Index j = 0; j < m; ++j)
       for(M::InnerIterator r(right, j); r; ++r)
         bound += left.outerIndexPtr()[r.index() + 1] - left.outerIndexPtr()[r.index()];
@@ -189,7 +189,7 @@ inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<
     for(std::size_t t = 0; t < T; ++t)
     {
       const M& left = *terms[t].left;
-      const M& right = t == 0 ? R : terms[t].right;
+      const M& right = *terms[t].right;
       std::vector<double>& v = value[t];
       std::vector<Eigen::Index>& mk = mark[t];
       for(M::InnerIterator r(right, j); r; ++r)
