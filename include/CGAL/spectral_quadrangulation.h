@@ -1323,6 +1323,24 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
+  // and an ear (a quad with three sides on the border) still inverted goes with its two corners
+  // of one quad, kept when the distance grows by a fifth at most (mech-holes-shark: a sliver
+  // along a hole's sawtooth rim, its four corners on the rim, that the fit turned over)
+  if(internal::inverted_quads(out) > 0)
+  {
+    Quad_soup trimmed = out;
+    const std::size_t removed = collapse_inverted_quads(trimmed, used->complex(), G, true);
+    if(removed > 0)
+    {
+      const double d = (std::max)(largest_vertex_distance(tm, trimmed), largest_quad_distance(input, trimmed));
+      if(d <= 1.2 * distance_now && internal::inverted_quads(trimmed) < internal::inverted_quads(out))
+      {
+        out = std::move(trimmed);
+        distance_now = d;
+        R.collapsed_quads += removed;
+      }
+    }
+  }
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();

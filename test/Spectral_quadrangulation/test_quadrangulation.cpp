@@ -1429,6 +1429,47 @@ BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_peak)
   BOOST_TEST(SQ::fit_quad_soup_to_input(flat, B.complex(), SQ::make_layout_geometry(plane)) == 0u);
 }
 
+BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_ear)
+{
+  // A 6 × 6 grid of quads on [0, π] × [π/6, π] with an ear below its lower border: a quad on the
+  // side between its points 2 and 3, its two other corners swapped (a bow tie, inverted), so that
+  // three of its sides are border. Neither of its diagonals can be collapsed (each joins two
+  // border points); the ear goes with its two corners of one quad: the grid again, its 36 quads and 49 points, a manifold disk (χ = 1), none inverted,
+  // the node points of the ear's corners moved to the side's ends.
+  const Mesh m = planar_grid(40, 40, pi, pi);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  const int n = 6;
+  const double step = pi / n;
+  SQ::Quad_soup soup;
+  auto id = [&](int x, int y) { return std::size_t(y * (n + 1) + x); };
+  for(int y = 0; y <= n; ++y)
+    for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, step + y * (pi - step) / n, 0.});
+  for(int y = 0; y < n; ++y)
+    for(int x = 0; x < n; ++x) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  const std::vector<std::array<std::size_t, 4>> grid = soup.quads;
+  const std::vector<std::array<double, 3>> grid_points = soup.points;
+  const std::size_t e1 = soup.points.size(), e2 = e1 + 1;
+  soup.points.push_back({2.7 * step, 0.5 * step, 0.});
+  soup.points.push_back({2.3 * step, 0.5 * step, 0.});
+  soup.quads.push_back({id(3, 0), id(2, 0), e1, e2});
+  soup.node_point = {id(0, 0), id(n, 0), id(n, n), id(0, n), e1, e2};
+  BOOST_TEST_REQUIRE(SQ::internal::inverted_quads(soup) == 1u);
+  const std::size_t removed = SQ::collapse_inverted_quads(soup, A.complex(), G);
+  BOOST_TEST(removed == 1u);
+  BOOST_TEST((soup.quads == grid));
+  BOOST_TEST((soup.points == grid_points));
+  const auto Qm = SQ::compute_quad_mesh_quality(quads_of(soup));
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.manifold);
+  BOOST_TEST(Qm.euler_characteristic == 1);
+  BOOST_TEST(Qm.inverted_quads == 0u);
+  BOOST_TEST(soup.node_point.size() == 6u);
+  BOOST_TEST(soup.node_point[4] == id(2, 0));   // each to the end next to it in the ear
+  BOOST_TEST(soup.node_point[5] == id(3, 0));
+}
+
 BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
 {
   // A 6 × 6 grid of quads on the square [0, π]² with the interior point i pushed 0.9 steps towards
@@ -1628,9 +1669,8 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   // no layout border node of one quad left but at a corner or a few where a side would bend, the
   // output pure quads, a manifold disk (χ = 1) whose border lies on the input's and keeps the
   // square's corners, within 1 % of the input (after the fit and the rotations), its border edges
-  // evenly spread on the jagged hemisphere border, and under one quad in 10 000 inverted over the
-  // set, the untangling leaving fewer than the collapses
-  // (issue 5 asks for none; before the removal of those border nodes 1–3 % were left, every one
+  // evenly spread on the jagged hemisphere border, and no quad inverted over the set, as issue 5
+  // asks (before the removal of those border nodes 1–3 % were left, every one
   // on the squares at such a node, a 180° corner no move or collapse opens)
   std::mt19937 rng(5);
   std::size_t valid = 0, before = 0, after_collapses = 0, after = 0, quads = 0, flat_before = 0, flat_after = 0;
@@ -1715,14 +1755,14 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
   BOOST_TEST(flat_before > 100u);
   BOOST_TEST(10 * flat_after <= flat_before, flat_after << " flat border nodes left of " << flat_before);
   BOOST_TEST(after <= before);
-  // (measured: 1 of 12 888, on the hemisphere, a node of one quad left on its border; 2 before
-  // a node of one quad moved onto the only convex corner within three points (a square's corner
-  // two points away: three of its quad's points on one line); 7 before the nodes out of order
-  // along the border went between their neighbours, five of them folded at a square's corner;
-  // 17 before a node of one quad moved onto a square's corner next to it, 188 before the border
-  // nodes of one quad were removed)
+  // none inverted over the set, as issue 5 asks (1 of 12 888 before an inverted ear went, a quad
+  // of the hemisphere's trial 7 with three sides and four corners along its jagged border, next
+  // to an interior node; 2 before a node of one quad moved onto the only convex corner within
+  // three points, 7 before the nodes out of order along the border went between their
+  // neighbours, 17 before a node of one quad moved onto a square's corner next to it, 188
+  // before the border nodes of one quad were removed)
   BOOST_TEST(after < after_collapses);
-  BOOST_TEST(10000 * after < quads, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
+  BOOST_TEST(after == 0u, after << " inverted quads of " << quads << " (" << before << " before the collapses)");
   // every one within issue 5's 1 % of the diagonal (the hemisphere's trial 3 was 1.65 % without
   // the fit and the rotations, 0.62 % with them; the squares lie on their plane)
   std::sort(distances.begin(), distances.end());

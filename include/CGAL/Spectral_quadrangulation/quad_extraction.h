@@ -1468,9 +1468,13 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
 /// with two quads (b or d of a collapse) is dissolved, its two quads becoming one (again χ is
 /// kept). `node_point` and `side_points` follow the merged points (a side loses the repeated
 /// point); `quad_side_lines` and `diagonal_points` are cleared when a quad went (they describe
-/// the grid before). Returns the number of quads removed.
+/// the grid before). An inverted ear (a quad with three sides on the border, its two middle
+/// corners in no other quad) is removed with those two corners instead, its fourth side becoming
+/// border (V − 2, E − 3, F − 1), when the worst quad at its two other corners is then better than
+/// the worst at its four before; with `ears_only`, only those go. Returns the number of quads
+/// removed.
 inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Triangle_complex& complex,
-                                           const Layout_geometry& geometry)
+                                           const Layout_geometry& geometry, bool ears_only = false)
 {
   if(geometry.point.empty() || soup.quads.empty()) return 0;
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
@@ -1529,6 +1533,40 @@ inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Tria
       double best = quad_jacobian(k);
       for(std::size_t v : q)
         for(std::size_t l : quads_at[v]) best = (std::min)(best, quad_jacobian(l));
+      // an ear (three sides on the border: its two middle corners in no other quad) goes with
+      // those two corners, its fourth side becoming border (V − 2, E − 3, F − 1: χ is kept). Why:
+      // where an interior node lies next to a jagged border, a quad can be left with its four
+      // corners along the border, flat, and no collapse of its diagonals opens it (both ends of
+      // one on the border, the other's merged point between two quads of one side)
+      bool ear = false;
+      for(int j = 0; j < 4 && !ear; ++j)
+      {
+        const std::size_t a = q[j], b = q[(j + 1) % 4], c = q[(j + 2) % 4], d = q[(j + 3) % 4];
+        if(!(border[b] && border[c] && quads_at[b].size() == 1 && quads_at[c].size() == 1)) continue;
+        std::size_t across = 0;   // the quads other than k on side (d, a): exactly one
+        for(std::size_t l : quads_at[a])
+          if(l != k && std::find(soup.quads[l].begin(), soup.quads[l].end(), d) != soup.quads[l].end()) ++across;
+        if(across != 1) continue;
+        double worst = 1;
+        for(std::size_t v : {a, d})
+          for(std::size_t l : quads_at[v])
+            if(l != k) worst = (std::min)(worst, quad_jacobian(l));
+        if(!(worst > best)) continue;
+        removed[k] = 1;
+        for(std::size_t v : {a, d}) quads_at[v].erase(std::remove(quads_at[v].begin(), quads_at[v].end(), k), quads_at[v].end());
+        quads_at[b].clear();
+        quads_at[c].clear();
+        merged_into[b] = a;   // their places in node_point and side_points go to the ends next to them
+        merged_into[c] = d;
+        ear = true;
+      }
+      if(ear)
+      {
+        ++collapses;
+        progress = true;
+        continue;
+      }
+      if(ears_only) continue;
       int best_diagonal = -1;
       std::array<double, 3> best_point{};
       for(int i = 0; i < 2; ++i)
