@@ -1728,7 +1728,7 @@ BOOST_AUTO_TEST_CASE(fine_random_fields_with_border)
     BOOST_TEST(!Qm.closed);
     BOOST_TEST(Qm.euler_characteristic == 1);
     BOOST_TEST(border_gap(q, m) < 1e-9);
-    BOOST_TEST(100 * Qm.inverted_quads < Qm.quads, "trial " << trial << ": " << Qm.inverted_quads << " of " << Qm.quads);
+    BOOST_TEST(Qm.scaled_jacobian_min > 0, "trial " << trial << ": " << Qm.inverted_quads << " of " << Qm.quads << " inverted");
     // the border's edges: none over ten times the median (on the hemisphere the teeth of its
     // jagged border once took all the points next to a node: 24 times)
     std::vector<double> border_edges;
