@@ -1323,13 +1323,18 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
-  // and an ear (a quad with three sides on the border) still inverted goes with its two corners
-  // of one quad, kept when the distance grows by a fifth at most (mech-holes-shark: a sliver
-  // along a hole's sawtooth rim, its four corners on the rim, that the fit turned over)
+  // the quads still inverted, last: an ear (a quad with three sides on the border) goes with its
+  // two corners of one quad, kept when the distance grows by a fifth at most (mech-holes-shark: a
+  // sliver along a hole's sawtooth rim, its four corners on the rim, that the fit turned over);
+  // then up to two rounds of collapses whatever the quads they leave, relaxed after, each kept
+  // when fewer quads are inverted and the distance grows by a fifth at most (collapse_and_relax;
+  // mech-holes-shark 2 → 0, beetle 1 → 0: quads along a border with a corner of 180° at a point
+  // of one quad, whose collapse onto that point folds a neighbour at first; taken earlier in the
+  // pipeline, such collapses cost gargoyle an inverted quad that the untangling had opened)
   if(internal::inverted_quads(out) > 0)
   {
     Quad_soup trimmed = out;
-    const std::size_t removed = collapse_inverted_quads(trimmed, used->complex(), G, true);
+    const std::size_t removed = collapse_inverted_quads(trimmed, used->complex(), G, Collapses::ears);
     if(removed > 0)
     {
       const double d = (std::max)(largest_vertex_distance(tm, trimmed), largest_quad_distance(input, trimmed));
@@ -1341,6 +1346,10 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
+  if(internal::inverted_quads(out) > 0)
+    R.collapsed_quads += collapse_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
+      return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
+    }, 2, Collapses::any);
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();

@@ -1470,6 +1470,47 @@ BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_ear)
   BOOST_TEST(soup.node_point[5] == id(3, 0));
 }
 
+BOOST_AUTO_TEST_CASE(collapse_of_any_kind_takes_what_improving_refuses)
+{
+  // A 6 × 6 grid of quads on [0, π]² whose two lower quads between points 2 and 4 are three: a
+  // quad (2, 3, 4, c) flat at the border point 3 (a corner of 180°: inverted), c inside, and two
+  // quads from c up to the row above, whose middle point is drawn down next to c. Collapsing c
+  // onto 3 (the only diagonal with a point inside) leaves a quad folded, so the default
+  // collapses refuse it; Collapses::any takes it (for a relaxation after), ears are not there to
+  // take, and the soup stays pure quads, a manifold disk (χ = 1).
+  const Mesh m = planar_grid(40, 40, pi, pi);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
+  const auto G = SQ::make_layout_geometry(m);
+  const int n = 6;
+  const double step = pi / n;
+  SQ::Quad_soup soup;
+  auto id = [&](int x, int y) { return std::size_t(y * (n + 1) + x); };
+  for(int y = 0; y <= n; ++y)
+    for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, y * step, 0.});
+  const std::size_t c = soup.points.size();
+  soup.points.push_back({3.5 * step, 0.3 * step, 0.});
+  soup.points[id(3, 1)] = {3.5 * step, 0.4 * step, 0.};
+  for(int y = 0; y < n; ++y)
+    for(int x = 0; x < n; ++x)
+      if(!(y == 0 && (x == 2 || x == 3))) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  soup.quads.push_back({id(2, 0), id(3, 0), id(4, 0), c});
+  soup.quads.push_back({id(2, 0), c, id(3, 1), id(2, 1)});
+  soup.quads.push_back({c, id(4, 0), id(4, 1), id(3, 1)});
+  BOOST_TEST_REQUIRE(SQ::internal::inverted_quads(soup) == 1u);
+  BOOST_TEST_REQUIRE(!(SQ::internal::quad_scaled_jacobian(soup, soup.quads.size() - 3) > 0));
+  SQ::Quad_soup improving = soup, ears = soup, any = soup;
+  BOOST_TEST(SQ::collapse_inverted_quads(improving, A.complex(), G) == 0u);
+  BOOST_TEST((improving.quads == soup.quads));
+  BOOST_TEST(SQ::collapse_inverted_quads(ears, A.complex(), G, SQ::Collapses::ears) == 0u);
+  BOOST_TEST(SQ::collapse_inverted_quads(any, A.complex(), G, SQ::Collapses::any) >= 1u);
+  BOOST_TEST(any.quads.size() < soup.quads.size());
+  const auto Qm = SQ::compute_quad_mesh_quality(quads_of(any));
+  BOOST_TEST(Qm.faces == Qm.quads);
+  BOOST_TEST(Qm.manifold);
+  BOOST_TEST(Qm.euler_characteristic == 1);
+}
+
 BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
 {
   // A 6 × 6 grid of quads on the square [0, π]² with the interior point i pushed 0.9 steps towards
@@ -2260,12 +2301,13 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
     // folds at a node of valence 7 on a hole's rim), 1.44 % off: the next candidates are tried for
     // that too, and one with fewer inverted quads and no farther is kept (the rest of them lie
     // between the teeth of the holes' sawtooth rims)
-    // (and then the collapses of inverted quads: one in 250 left, 41 of 5 247 before them)
+    // (and then the collapses of inverted quads: 3 left, 41 of 5 247 before them; none since an
+    // inverted ear goes and, last, collapses that fold a quad at first are relaxed open)
     if(std::string(name) == "mech-holes-shark")
     {
       BOOST_TEST(R.alternatives_tried >= 1u);
       BOOST_TEST(R.collapsed_quads > 0u);
-      BOOST_TEST(Qm.inverted_quads * 250 < Qm.quads, Qm.inverted_quads << " of " << Qm.quads);
+      BOOST_TEST(Qm.inverted_quads == 0u, Qm.inverted_quads << " of " << Qm.quads);
       BOOST_TEST(Qm.hausdorff_relative < 0.01);   // 1.07 % before the fit moved border points too
     }
     // elephant's first choice squeezes the trunk tip into a patch corner (10.6 % off): the next

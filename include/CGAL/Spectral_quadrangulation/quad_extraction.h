@@ -1454,6 +1454,10 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
   renew_moved_normals();
 }
 
+/// Which collapses collapse_inverted_quads() takes: those that leave a better worst quad around
+/// them, the inverted ears only, or any valid one.
+enum class Collapses { improving, ears, any };
+
 /// Removes quads that `relax_quad_soup()` left inverted, by diagonal collapses: quad (a, b, c, d)
 /// goes and its opposite corners a and c (or b and d) become one point, placed at either of them
 /// or at their midpoint on the input surface (`geometry.point` over `complex`), whichever leaves
@@ -1471,10 +1475,13 @@ inline void relax_quad_soup(Quad_soup& soup, const internal::Triangle_complex& c
 /// the grid before). An inverted ear (a quad with three sides on the border, its two middle
 /// corners in no other quad) is removed with those two corners instead, its fourth side becoming
 /// border (V − 2, E − 3, F − 1), when the worst quad at its two other corners is then better than
-/// the worst at its four before; with `ears_only`, only those go. Returns the number of quads
-/// removed.
+/// the worst at its four before. `which` says which collapses are taken: those (the default), the
+/// ears only, or also the diagonal collapses that leave a worse quad (then at the best of the
+/// merged point's places), for a relaxation after to open (a last resort: a quad along a border
+/// with a corner of 180° at a point of one quad, whose collapse onto that border point folds a
+/// neighbour). Returns the number of quads removed.
 inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Triangle_complex& complex,
-                                           const Layout_geometry& geometry, bool ears_only = false)
+                                           const Layout_geometry& geometry, Collapses which = Collapses::improving)
 {
   if(geometry.point.empty() || soup.quads.empty()) return 0;
   typedef CGAL::Exact_predicates_inexact_constructions_kernel K;
@@ -1566,7 +1573,8 @@ inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Tria
         progress = true;
         continue;
       }
-      if(ears_only) continue;
+      if(which == Collapses::ears) continue;
+      if(which == Collapses::any) best = -std::numeric_limits<double>::infinity();
       int best_diagonal = -1;
       std::array<double, 3> best_point{};
       for(int i = 0; i < 2; ++i)
@@ -1697,17 +1705,18 @@ inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Tria
 /// over the points of the poor quads (scaled Jacobian up to 0.3) and their ring, kept when fewer
 /// quads are inverted and `distance_of(soup)` (the caller's distance between the quads and the
 /// input) grows by a fifth at most; stops at the first round that is not kept. `distance` is the
-/// soup's distance on entry and on return. Returns the number of quads removed.
+/// soup's distance on entry and on return; `which` as in collapse_inverted_quads(). Returns the
+/// number of quads removed.
 template <class Distance>
 std::size_t collapse_and_relax(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
                                const std::vector<std::vector<std::size_t>>& feature_polylines, double& distance,
-                               const Distance& distance_of, int rounds = 2)
+                               const Distance& distance_of, int rounds = 2, Collapses which = Collapses::improving)
 {
   std::size_t inverted_now = internal::inverted_quads(soup), removed_total = 0;
   for(int round = 0; round < rounds && inverted_now > 0; ++round)
   {
     Quad_soup collapsed = soup;
-    const std::size_t removed = collapse_inverted_quads(collapsed, complex, geometry);
+    const std::size_t removed = collapse_inverted_quads(collapsed, complex, geometry, which);
     if(removed == 0) break;
     std::vector<char> poor(collapsed.points.size(), 0);
     for(std::size_t k = 0; k < collapsed.quads.size(); ++k)
