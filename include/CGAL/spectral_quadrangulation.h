@@ -1328,9 +1328,10 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
   // sliver along a hole's sawtooth rim, its four corners on the rim, that the fit turned over);
   // then up to two rounds of collapses whatever the quads they leave, relaxed after, each kept
   // when fewer quads are inverted and the distance grows by a fifth at most (collapse_and_relax;
-  // mech-holes-shark 2 → 0, beetle 1 → 0: quads along a border with a corner of 180° at a point
-  // of one quad, whose collapse onto that point folds a neighbour at first; taken earlier in the
-  // pipeline, such collapses cost gargoyle an inverted quad that the untangling had opened)
+  // mech-holes-shark 2 → 0 at its holes' rims, beetle 1 → 0: a quad with a corner of 180° at a
+  // border point of one quad, whose collapse onto that point folds a neighbour at first, and a
+  // sliver turned over; taken earlier in the pipeline, such collapses cost gargoyle an inverted
+  // quad that the untangling had opened)
   if(internal::inverted_quads(out) > 0)
   {
     Quad_soup trimmed = out;
