@@ -3,6 +3,7 @@
 // (flat torus Figure 2, sphere xyz) and on the complexes of random smooth fields.
 #define BOOST_TEST_MODULE quadrangulation
 #include <boost/test/unit_test.hpp>
+#include <functional>
 #ifdef CGAL_LINKED_WITH_TBB
 #include <tbb/global_control.h>
 #endif
@@ -1429,34 +1430,49 @@ BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_peak)
   BOOST_TEST(SQ::fit_quad_soup_to_input(flat, B.complex(), SQ::make_layout_geometry(plane)) == 0u);
 }
 
+// The collapse tests' setting: the square [0, π]² (a grid of 40 × 40 vertices) with its 2 × 2
+// atlas and geometry, and an n × n grid of quads over [0, π] × [y0, π] on it, leaving out the
+// quads (x, y) that `skip` names.
+struct Collapse_case
+{
+  static constexpr int n = 6;
+  const double step = pi / n;
+  const Mesh m = planar_grid(40, 40, pi, pi);
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  const SQ::Layout_geometry G = SQ::make_layout_geometry(m);
+  SQ::Quad_soup soup;
+  static std::size_t id(int x, int y) { return std::size_t(y * (n + 1) + x); }
+  explicit Collapse_case(double y0 = 0, const std::function<bool(int, int)>& skip = {})
+  {
+    for(int y = 0; y <= n; ++y)
+      for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, y0 + y * (pi - y0) / n, 0.});
+    for(int y = 0; y < n; ++y)
+      for(int x = 0; x < n; ++x)
+        if(!skip || !skip(x, y)) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  }
+};
+
 BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_ear)
 {
   // A 6 × 6 grid of quads on [0, π] × [π/6, π] with an ear below its lower border: a quad on the
   // side between its points 2 and 3, its two other corners swapped (a bow tie, inverted), so that
   // three of its sides are border. Neither of its diagonals can be collapsed (each joins two
-  // border points); the ear goes with its two corners of one quad: the grid again, its 36 quads and 49 points, a manifold disk (χ = 1), none inverted,
-  // the node points of the ear's corners moved to the side's ends.
-  const Mesh m = planar_grid(40, 40, pi, pi);
-  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
-  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
-  const auto G = SQ::make_layout_geometry(m);
-  const int n = 6;
-  const double step = pi / n;
-  SQ::Quad_soup soup;
-  auto id = [&](int x, int y) { return std::size_t(y * (n + 1) + x); };
-  for(int y = 0; y <= n; ++y)
-    for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, step + y * (pi - step) / n, 0.});
-  for(int y = 0; y < n; ++y)
-    for(int x = 0; x < n; ++x) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  // border points); the ear goes with its two corners of one quad: the grid again, its 36 quads
+  // and 49 points, a manifold disk (χ = 1), none inverted, the node points of the ear's corners
+  // moved to the side's ends.
+  Collapse_case C(pi / 6);
+  BOOST_TEST_REQUIRE(C.A.is_valid(), C.A.error());
+  SQ::Quad_soup& soup = C.soup;
+  auto id = &Collapse_case::id;
   const std::vector<std::array<std::size_t, 4>> grid = soup.quads;
   const std::vector<std::array<double, 3>> grid_points = soup.points;
   const std::size_t e1 = soup.points.size(), e2 = e1 + 1;
-  soup.points.push_back({2.7 * step, 0.5 * step, 0.});
-  soup.points.push_back({2.3 * step, 0.5 * step, 0.});
+  soup.points.push_back({2.7 * C.step, 0.5 * C.step, 0.});
+  soup.points.push_back({2.3 * C.step, 0.5 * C.step, 0.});
   soup.quads.push_back({id(3, 0), id(2, 0), e1, e2});
-  soup.node_point = {id(0, 0), id(n, 0), id(n, n), id(0, n), e1, e2};
+  soup.node_point = {id(0, 0), id(C.n, 0), id(C.n, C.n), id(0, C.n), e1, e2};
   BOOST_TEST_REQUIRE(SQ::internal::inverted_quads(soup) == 1u);
-  const std::size_t removed = SQ::collapse_inverted_quads(soup, A.complex(), G);
+  const std::size_t removed = SQ::collapse_inverted_quads(soup, C.A.complex(), C.G);
   BOOST_TEST(removed == 1u);
   BOOST_TEST((soup.quads == grid));
   BOOST_TEST((soup.points == grid_points));
@@ -1478,32 +1494,23 @@ BOOST_AUTO_TEST_CASE(collapse_of_any_kind_takes_what_improving_refuses)
   // onto 3 (the only diagonal with a point inside) leaves a quad folded, so the default
   // collapses refuse it; Collapses::any takes it (for a relaxation after), ears are not there to
   // take, and the soup stays pure quads, a manifold disk (χ = 1).
-  const Mesh m = planar_grid(40, 40, pi, pi);
-  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
-  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
-  const auto G = SQ::make_layout_geometry(m);
-  const int n = 6;
-  const double step = pi / n;
-  SQ::Quad_soup soup;
-  auto id = [&](int x, int y) { return std::size_t(y * (n + 1) + x); };
-  for(int y = 0; y <= n; ++y)
-    for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, y * step, 0.});
+  Collapse_case C(0, [](int x, int y) { return y == 0 && (x == 2 || x == 3); });
+  BOOST_TEST_REQUIRE(C.A.is_valid(), C.A.error());
+  SQ::Quad_soup& soup = C.soup;
+  auto id = &Collapse_case::id;
   const std::size_t c = soup.points.size();
-  soup.points.push_back({3.5 * step, 0.3 * step, 0.});
-  soup.points[id(3, 1)] = {3.5 * step, 0.4 * step, 0.};
-  for(int y = 0; y < n; ++y)
-    for(int x = 0; x < n; ++x)
-      if(!(y == 0 && (x == 2 || x == 3))) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  soup.points.push_back({3.5 * C.step, 0.3 * C.step, 0.});
+  soup.points[id(3, 1)] = {3.5 * C.step, 0.4 * C.step, 0.};
   soup.quads.push_back({id(2, 0), id(3, 0), id(4, 0), c});
   soup.quads.push_back({id(2, 0), c, id(3, 1), id(2, 1)});
   soup.quads.push_back({c, id(4, 0), id(4, 1), id(3, 1)});
   BOOST_TEST_REQUIRE(SQ::internal::inverted_quads(soup) == 1u);
   BOOST_TEST_REQUIRE(!(SQ::internal::quad_scaled_jacobian(soup, soup.quads.size() - 3) > 0));
   SQ::Quad_soup improving = soup, ears = soup, any = soup;
-  BOOST_TEST(SQ::collapse_inverted_quads(improving, A.complex(), G) == 0u);
+  BOOST_TEST(SQ::collapse_inverted_quads(improving, C.A.complex(), C.G) == 0u);
   BOOST_TEST((improving.quads == soup.quads));
-  BOOST_TEST(SQ::collapse_inverted_quads(ears, A.complex(), G, SQ::Collapses::ears) == 0u);
-  BOOST_TEST(SQ::collapse_inverted_quads(any, A.complex(), G, SQ::Collapses::any) >= 1u);
+  BOOST_TEST(SQ::collapse_inverted_quads(ears, C.A.complex(), C.G, SQ::Collapses::ears) == 0u);
+  BOOST_TEST(SQ::collapse_inverted_quads(any, C.A.complex(), C.G, SQ::Collapses::any) >= 1u);
   BOOST_TEST(any.quads.size() < soup.quads.size());
   const auto Qm = SQ::compute_quad_mesh_quality(quads_of(any));
   BOOST_TEST(Qm.faces == Qm.quads);
@@ -1516,29 +1523,21 @@ BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
   // A 6 × 6 grid of quads on the square [0, π]² with the interior point i pushed 0.9 steps towards
   // its diagonal neighbour: exactly one quad is inverted. The collapse merges the two and removes
   // it: 35 quads, none inverted, a manifold disk (χ = 1) on the plane; the node points and the
-  // line of side points through i follow the merged point, each step of the line an output edge.
-  const Mesh m = planar_grid(40, 40, pi, pi);
-  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
-  BOOST_TEST_REQUIRE(A.is_valid(), A.error());
-  const auto G = SQ::make_layout_geometry(m);
-  const int n = 6;
-  const double step = pi / n;
-  SQ::Quad_soup soup;
-  auto id = [&](int x, int y) { return std::size_t(y * (n + 1) + x); };
-  for(int y = 0; y <= n; ++y)
-    for(int x = 0; x <= n; ++x) soup.points.push_back({x * step, y * step, 0.});
-  for(int y = 0; y < n; ++y)
-    for(int x = 0; x < n; ++x) soup.quads.push_back({id(x, y), id(x + 1, y), id(x + 1, y + 1), id(x, y + 1)});
+  // line of side points through i follow the merged point, each C.step of the line an output edge.
+  Collapse_case C;
+  BOOST_TEST_REQUIRE(C.A.is_valid(), C.A.error());
+  SQ::Quad_soup& soup = C.soup;
+  auto id = &Collapse_case::id;
   const std::size_t i = id(2, 3);
-  soup.points[i][0] += 0.9 * step;
-  soup.points[i][1] += 0.9 * step;
-  soup.node_point = {id(0, 0), id(n, 0), id(n, n), id(0, n), i, id(3, 4)};
+  soup.points[i][0] += 0.9 * C.step;
+  soup.points[i][1] += 0.9 * C.step;
+  soup.node_point = {id(0, 0), id(C.n, 0), id(C.n, C.n), id(0, C.n), i, id(3, 4)};
   soup.side_points.push_back({});
-  for(int x = 0; x <= n; ++x) soup.side_points[0].push_back(id(x, 3));
+  for(int x = 0; x <= C.n; ++x) soup.side_points[0].push_back(id(x, 3));
   BOOST_TEST_REQUIRE(SQ::internal::inverted_quads(soup) == 1u);
-  const std::size_t removed = SQ::collapse_inverted_quads(soup, A.complex(), G);
+  const std::size_t removed = SQ::collapse_inverted_quads(soup, C.A.complex(), C.G);
   BOOST_TEST(removed == 1u);
-  BOOST_TEST(soup.quads.size() == std::size_t(n * n - 1));
+  BOOST_TEST(soup.quads.size() == std::size_t(C.n * C.n - 1));
   BOOST_TEST(SQ::internal::inverted_quads(soup) == 0u);
   const Mesh q = quads_of(soup);
   const auto Qm = SQ::compute_quad_mesh_quality(q);
@@ -1547,7 +1546,7 @@ BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
   BOOST_TEST(Qm.euler_characteristic == 1);
   BOOST_TEST(Qm.inverted_quads == 0u);
   BOOST_TEST(Qm.scaled_jacobian_min > 0);
-  BOOST_TEST(soup.points.size() == std::size_t((n + 1) * (n + 1) - 1));
+  BOOST_TEST(soup.points.size() == std::size_t((C.n + 1) * (C.n + 1) - 1));
   for(const auto& p : soup.points) BOOST_TEST(std::abs(p[2]) < 1e-12);
   BOOST_TEST(soup.node_point.size() == 6u);
   for(std::size_t v : soup.node_point) BOOST_TEST(v < soup.points.size());
@@ -1556,7 +1555,7 @@ BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
   for(const auto& f : soup.quads)
     for(int k = 0; k < 4; ++k) edges.insert(std::minmax(f[k], f[(k + 1) % 4]));
   const auto& line = soup.side_points[0];
-  BOOST_TEST(line.size() == std::size_t(n + 1));
+  BOOST_TEST(line.size() == std::size_t(C.n + 1));
   for(std::size_t k = 0; k + 1 < line.size(); ++k) BOOST_TEST(edges.count(std::minmax(line[k], line[k + 1])) == 1u);
 }
 
