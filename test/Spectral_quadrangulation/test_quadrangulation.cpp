@@ -1523,7 +1523,7 @@ BOOST_AUTO_TEST_CASE(collapse_removes_an_inverted_quad)
   // A 6 × 6 grid of quads on the square [0, π]² with the interior point i pushed 0.9 steps towards
   // its diagonal neighbour: exactly one quad is inverted. The collapse merges the two and removes
   // it: 35 quads, none inverted, a manifold disk (χ = 1) on the plane; the node points and the
-  // line of side points through i follow the merged point, each C.step of the line an output edge.
+  // line of side points through i follow the merged point, each step of the line an output edge.
   Collapse_case C;
   BOOST_TEST_REQUIRE(C.A.is_valid(), C.A.error());
   SQ::Quad_soup& soup = C.soup;
