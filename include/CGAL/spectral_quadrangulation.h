@@ -1323,34 +1323,20 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       }
     }
   }
-  // the quads still inverted, last: an ear (a quad with three sides on the border) goes with its
-  // two corners of one quad, kept when the distance grows by a fifth at most (mech-holes-shark: a
-  // sliver along a hole's sawtooth rim, its four corners on the rim, that the fit turned over);
-  // then up to two rounds of collapses whatever the quads they leave, relaxed after, each kept
-  // when fewer quads are inverted and the distance grows by a fifth at most (collapse_and_relax;
-  // mech-holes-shark 2 → 0 at its holes' rims, beetle 1 → 0: a quad with a corner of 180° at a
-  // border point of one quad, whose collapse onto that point folds a neighbour at first, and a
-  // sliver turned over; taken earlier in the pipeline, such collapses cost gargoyle an inverted
-  // quad that the untangling had opened)
-  if(internal::inverted_quads(out) > 0)
-  {
-    Quad_soup trimmed = out;
-    const std::size_t removed = collapse_inverted_quads(trimmed, used->complex(), G, Collapses::ears);
-    if(removed > 0)
-    {
-      const double d = (std::max)(largest_vertex_distance(tm, trimmed), largest_quad_distance(input, trimmed));
-      if(d <= 1.2 * distance_now && internal::inverted_quads(trimmed) < internal::inverted_quads(out))
-      {
-        out = std::move(trimmed);
-        distance_now = d;
-        R.collapsed_quads += removed;
-      }
-    }
-  }
-  if(internal::inverted_quads(out) > 0)
-    R.collapsed_quads += collapse_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
-      return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
-    }, 2, Collapses::any);
+  // the quads still inverted, last, collapsed and relaxed again (collapse_and_relax: each round
+  // kept when fewer quads are inverted and the distance grows by a fifth at most): first the
+  // inverted ears (a quad with three sides on the border goes with its two corners of one quad;
+  // mech-holes-shark: a sliver along a hole's sawtooth rim, its four corners on the rim, that the
+  // fit turned over), then up to two rounds of collapses whatever the quads they leave, which the
+  // relaxation opens (mech-holes-shark 2 → 0 at its holes' rims, beetle 1 → 0: a quad with a
+  // corner of 180° at a border point of one quad, whose collapse onto that point folds a
+  // neighbour at first, and a sliver turned over; taken earlier in the pipeline, such collapses
+  // cost gargoyle an inverted quad that the untangling had opened)
+  for(const Collapses which : {Collapses::ears, Collapses::any})
+    if(internal::inverted_quads(out) > 0)
+      R.collapsed_quads += collapse_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
+        return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
+      }, which == Collapses::ears ? 1 : 2, which);
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();

@@ -1543,8 +1543,8 @@ inline std::size_t collapse_inverted_quads(Quad_soup& soup, const internal::Tria
       // an ear (three sides on the border: its two middle corners in no other quad) goes with
       // those two corners, its fourth side becoming border (V − 2, E − 3, F − 1: χ is kept). Why:
       // where an interior node lies next to a jagged border, a quad can be left with its four
-      // corners along the border, flat, and no collapse of its diagonals opens it (both ends of
-      // one on the border, the other's merged point between two quads of one side)
+      // corners along the border, flat, and no diagonal collapse opens it (each of its diagonals
+      // joins two border points)
       bool ear = false;
       for(int j = 0; j < 4 && !ear; ++j)
       {
