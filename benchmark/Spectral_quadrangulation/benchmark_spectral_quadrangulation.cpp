@@ -216,7 +216,8 @@ int main(int argc, char** argv)
               << ",\"candidates\":" << S.candidates.size() << ",\"chosen_saddles\":" << S.candidates[S.chosen].saddles
               << ",\"e_square\":" << S.e_square << ",\"seconds_constrained\":" << t_constrained
               << ",\"seconds_constrained_factorization\":" << C.seconds_factorization
-              << ",\"seconds_constrained_assembly\":" << C.seconds_assembly << ",\"iterations\":" << C.iterations
+              << ",\"seconds_constrained_assembly\":" << C.seconds_assembly
+              << ",\"seconds_constrained_iteration\":" << C.seconds_iteration << ",\"iterations\":" << C.iterations
               << ",\"converged\":" << (C.converged ? "true" : "false") << ",\"peak_memory_mb\":" << peak_memory_mb() << "}"
               << std::endl;
     return 0;

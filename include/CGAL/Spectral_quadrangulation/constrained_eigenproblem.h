@@ -13,8 +13,8 @@
 // here as block inverse iteration (a few vectors and a Rayleigh–Ritz step: the same fixed point,
 // without the stall of close values). When it has not converged after 3 iterations, Spectra's
 // shift-invert Lanczos on (A, D) takes over from the last iterate, through the same factorization,
-// and one more step checks the paper's rule on its result (rocker-arm: 61 iterations → 3 + 2
-// restarts + 1). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
+// and one more step checks the paper's rule on its result (pegasus with its automatic field and
+// features: 3 block steps, one restart of 24 solves, 1 step). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
 // A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
 // drops dependent rows by its pseudo-inverse.
 //
@@ -94,11 +94,12 @@ struct Constrained_eigenproblem_options
   std::size_t block_size = 4;
   /// Block iterations after which, still not converged, the Lanczos variant takes over: Spectra's
   /// shift-invert Lanczos on (A, D) at 0 through the same factorization, from the last iterate,
-  /// its result then checked by one more step under the paper's rule; 0: never. On real meshes
-  /// the block iteration gains about a factor 2 a step (rocker-arm: 61 block iterations, 244
-  /// solves) and the Lanczos variant ends in one or two restarts from wherever it starts: after
-  /// 3 steps the constrained solve takes 0.37 s on rocker-arm, 1.75 s on pegasus, against 0.51 s
-  /// and 2.25 s after 20.
+  /// its result then checked by one more step under the paper's rule; 0: never. The block
+  /// starts as a Krylov space, so each step adds one power of A⁻¹D to it, and where the two
+  /// smallest values are close the chosen vector settles slowly (pegasus: 0.4474 and 0.4521
+  /// ×10⁻²: 16 steps even with the previous block kept in the Rayleigh–Ritz step, as in
+  /// LOBPCG); Lanczos builds the whole Krylov space: pegasus's iteration takes 0.42 s (0.54 s
+  /// with the LOBPCG steps alone). Most meshes converge before (bunny00, rocker-arm: 2 steps).
   std::size_t lanczos_after = 3;
 };
 
@@ -495,7 +496,10 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
   // the Lanczos variant: the b smallest values of (A, D) by Spectra's shift-invert Lanczos at 0
   // through the same factorization, from the last iterate; false if it does not converge
   auto lanczos = [&]() {
-    const Eigen::Index nev = (std::min)(b, n - 1), ncv = (std::min)(n, (std::max)(2 * nev + 1, nev + 12));   // (nev + 20: a fifth slower, the same restarts)
+    // two values (the pair the block could not tell apart) in a space of 24 vectors: pegasus
+    // converges in 25 solves, one restart, against 39 and three with b values in 16 (also
+    // the block's values in 24: 44 and two)
+    const Eigen::Index nev = (std::min)((std::min)(b, Eigen::Index(2)), n - 1), ncv = (std::min)(n, nev + 22);
     if(nev < 1 || ncv <= nev) return false;
     typedef Constrained_inverse<decltype(solver), decltype(project)> Op;
     Op op(solver, project, n);
