@@ -102,6 +102,7 @@ struct Quadrangulation_report
   /// With a user direction map: the mean angle in degrees (in [0, 45]) between the output's edges and the
   /// field modulo 90° (each edge against the field at the input vertex nearest its midpoint); 0 otherwise.
   double field_deviation = 0;
+  std::size_t split_edges = 0;                ///< long edges far from the input split by a point of three quads (split_far_edges)
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
   std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
   /// Times a component was cut into four at its edge midpoints (the same surface) because no
@@ -799,6 +800,76 @@ inline double largest_quad_distance(const Input_triangles& tree, const Quad_soup
   return largest_within_bounds(bound, [&](std::size_t k) { return std::sqrt(CGAL::to_double(tree.squared_distance(samples[k]))); });
 }
 
+// Each quad of `soup` written from the corner that puts its diagonal 0–2 along the input: the
+// one whose midpoint is nearer the input (a quad bent along a diagonal lies on the surface along
+// that one), the first unless the second's is nearer by a thousandth of the quad's size. Why: the
+// quads are flat only in the limit, and who reads them as triangles (a renderer, a Hausdorff
+// measure, this package's own distances) cuts them along 0–2. Returns the quads turned.
+inline std::size_t choose_quad_diagonals(const Input_triangles& tree, Quad_soup& soup)
+{
+  typedef Canonical_kernel::Point_3 P;
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  std::vector<char> turn(soup.quads.size(), 0);
+  run_all(soup.quads.size(), [&](std::size_t k) {
+    const auto& q = soup.quads[k];
+    const double d02 = std::sqrt(CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(q[0]), at(q[2])))));
+    const double d13 = std::sqrt(CGAL::to_double(tree.squared_distance(CGAL::midpoint(at(q[1]), at(q[3])))));
+    const double size = std::sqrt(CGAL::to_double((std::max)(CGAL::squared_distance(at(q[0]), at(q[2])), CGAL::squared_distance(at(q[1]), at(q[3])))));
+    turn[k] = d13 < d02 - 1e-3 * size;
+  });
+  std::size_t turned = 0;
+  for(std::size_t k = 0; k < soup.quads.size(); ++k)
+    if(turn[k])
+    {
+      auto& q = soup.quads[k];
+      std::rotate(q.begin(), q.begin() + 1, q.end());
+      ++turned;
+    }
+  return turned;
+}
+
+// As largest_quad_distance(), from a grid of points on each half of each quad (4 steps a side,
+// the edges at their quarter points, and more on a half whose longest side is over the mean
+// edge: a step a quarter of the mean), as a user's measure samples them: a long edge from a node
+// of high valence may be nearest the input at its midpoint and farthest at a third of it (cow's
+// muzzle: 0.86 % of the diagonal at the midpoint, 1.17 % off it).
+inline double largest_dense_quad_distance(const Input_triangles& tree, const Quad_soup& soup)
+{
+  typedef Canonical_kernel::Point_3 P;
+  if(soup.quads.empty()) return 0.;
+  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
+  std::vector<double> corner(soup.points.size(), 0.);
+  auto corner_distance = [&](std::size_t i) { corner[i] = std::sqrt(CGAL::to_double(tree.squared_distance(at(i)))); };
+  run_all(soup.points.size(), corner_distance);
+  std::vector<P> samples;
+  std::vector<double> bound;
+  double mean = 0;
+  for(const auto& q : soup.quads)
+    for(int a = 0; a < 4; ++a) mean += std::sqrt(CGAL::to_double(CGAL::squared_distance(at(q[a]), at(q[(a + 1) % 4]))));
+  mean /= double(4 * soup.quads.size());
+  for(const auto& q : soup.quads)
+    for(const std::array<std::size_t, 3> t : {std::array<std::size_t, 3>{q[0], q[1], q[2]}, std::array<std::size_t, 3>{q[0], q[2], q[3]}})
+    {
+      double longest = 0;
+      for(int a = 0; a < 3; ++a) longest = (std::max)(longest, CGAL::to_double(CGAL::squared_distance(at(t[a]), at(t[(a + 1) % 3]))));
+      const int m = mean > 0 ? (std::min)(64, (std::max)(4, int(std::ceil(4 * std::sqrt(longest) / mean)))) : 4;
+      for(int i = 0; i <= m; ++i)
+        for(int j = 0; i + j <= m; ++j)
+        {
+          if((i == 0 && j == 0) || i == m || j == m) continue;   // the corners: searched above
+          const double b1 = double(i) / m, b2 = double(j) / m;
+          const P x = CGAL::barycenter(at(t[0]), 1. - b1 - b2, at(t[1]), b1, at(t[2]), b2);
+          double b = std::numeric_limits<double>::infinity();
+          for(std::size_t c : t) b = (std::min)(b, std::sqrt(CGAL::to_double(CGAL::squared_distance(x, at(c)))) + corner[c]);
+          samples.push_back(x);
+          bound.push_back(padded_bound(b));
+        }
+    }
+  double far = 0;
+  for(double c : corner) far = (std::max)(far, c);
+  return (std::max)(far, largest_within_bounds(bound, [&](std::size_t k) { return std::sqrt(CGAL::to_double(tree.squared_distance(samples[k]))); }));
+}
+
 // The vertices within `radius` (along mesh edges) of a vertex farther than `far` from the quads:
 // the parts of the surface the layout cut off, and a margin round them.
 inline std::vector<char> near_cut_off_parts(const Canonical_mesh& tm, const std::vector<double>& distance, double far, double radius)
@@ -1304,6 +1375,29 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
     R.rotated_edges = rotate_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
       return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
     });
+  // then measured as a user would (quarter points of the edges and a grid on each half, the
+  // quads read along their nearer diagonals): still over 0.95 % off, the edges farther than
+  // 0.8 % (and 0.6 of the distance) split by a point of three quads, until under 0.95 %
+  // (split_and_relax; cow: the long edges of a node of valence 8 at the muzzle, 1.17 % off
+  // between their midpoints and ends, which the distance above does not sample: 2 splits,
+  // 0.69 %, 274 → 278 irregular vertices; rotating them instead inverted two quads)
+  {
+    auto dense_distance = [&](const Quad_soup& soup) {
+      Quad_soup turned = soup;
+      choose_quad_diagonals(input, turned);
+      return (std::max)(largest_vertex_distance(tm, turned), largest_dense_quad_distance(input, turned));
+    };
+    double dense = dense_distance(out);
+    if(dense > 0.0095 * diagonal)
+    {
+      const std::size_t n = split_and_relax(out, used->complex(), G, grid_lines, dense, dense_distance, 0.008 * diagonal, 0.0095 * diagonal);
+      if(n > 0)
+      {
+        R.split_edges += n;
+        distance_now = (std::max)(largest_vertex_distance(tm, out), largest_quad_distance(input, out));
+      }
+    }
+  }
   // last, the quads still inverted untangled by moving the points around them together, kept
   // when fewer are inverted and the distance grows by a fifth at most (default call: gargoyle 3
   // → 0, beetle 24 → 5, face.off 8 → 3, mech-holes-shark 8 → 7, rocker-arm 1 → 0, flatmesh 1 → 0
@@ -1337,6 +1431,12 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.collapsed_quads += collapse_and_relax(out, used->complex(), G, grid_lines, distance_now, [&](const Quad_soup& soup) {
         return (std::max)(largest_vertex_distance(tm, soup), largest_quad_distance(input, soup));
       }, which == Collapses::ears ? 1 : 2, which);
+  // each quad read along its diagonal nearer the input (every mesh: elephant 0.853 → 0.807 %,
+  // beetle 0.218 → 0.182 %, face.off 0.197 → 0.172 %, nothing else changed)
+  {
+    choose_quad_diagonals(input, out);
+    distance_now = (std::max)(largest_vertex_distance(tm, out), largest_quad_distance(input, out));
+  }
   R.vertex_distance = diagonal > 0 ? distance_now / diagonal : 0.;
   R.unlocated_samples = out.unlocated_samples;
   R.output_vertices = out.points.size();
@@ -1391,6 +1491,7 @@ inline void add_component_report(Quadrangulation_report& R, const Quadrangulatio
   R.fitted_points += P.fitted_points;
   R.untangled_points += P.untangled_points;
   R.rotated_edges += P.rotated_edges;
+  R.split_edges += P.split_edges;
   R.refinements += P.refinements;
   R.feature_edges += P.feature_edges;
   R.feature_vertices_on_grid_lines += P.feature_vertices_on_grid_lines;

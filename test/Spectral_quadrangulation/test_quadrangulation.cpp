@@ -1353,6 +1353,113 @@ BOOST_AUTO_TEST_CASE(rotation_turns_an_edge_off_a_valley)
   for(std::size_t v : {a, b, c1, c2, d1, d2}) BOOST_TEST(changed[v] == 1);
 }
 
+BOOST_AUTO_TEST_CASE(split_halves_an_edge_over_a_dome)
+{
+  // A dome z = k (1 − r²/s²) over the square's centre and two quads of a regular hexagon of radius
+  // s (its corners on the rim, z = 0) sharing the edge a–b through the top, k below it; the
+  // hexagon's other diagonals also pass under the top, so no rotation is nearer. split_far_edges()
+  // puts a point p on the top joined to every other corner: three quads, V + 1, E + 2, F + 1 (χ
+  // kept), none inverted, manifold, p's edges about k/4 below the dome (a quarter of the sagitta),
+  // the hexagon's corners and p flagged; a threshold beyond the edge's distance leaves the quads be
+  const int N = 60;
+  const double s = 0.8, k = 0.25 * s, cx = pi / 2, cy = pi / 2;
+  Mesh m = planar_grid(N, N, pi, pi);
+  auto dome = [&](double x, double y) { return k * (std::max)(0., 1. - (CGAL::square(x - cx) + CGAL::square(y - cy)) / (s * s)); };
+  for(auto v : m.vertices()) m.point(v) = Point(m.point(v).x(), m.point(v).y(), dome(m.point(v).x(), m.point(v).y()));
+  const SQ::Quasi_dual_atlas A = square_atlas(m, 3);
+  const auto G = SQ::make_layout_geometry(m);
+  SQ::Quad_soup soup;
+  auto at = [&](double angle) {
+    const double x = cx + s * std::cos(angle), y = cy + s * std::sin(angle);
+    soup.points.push_back({x, y, dome(x, y)});
+    return soup.points.size() - 1;
+  };
+  // counter-clockwise a, c2, d2, b, c1, d1
+  const std::size_t a = at(-pi / 2), c2 = at(-pi / 6), d2 = at(pi / 6), b = at(pi / 2), c1 = at(5 * pi / 6), d1 = at(7 * pi / 6);
+  soup.quads = {{a, b, c1, d1}, {b, a, c2, d2}};
+  const Mesh before = quads_of(soup);
+  auto farthest_on = [&](const SQ::Quad_soup& S, std::size_t i, std::size_t j) {
+    double far = 0;   // vertically, at the quarter points: an upper bound of the distance there
+    for(double t : {0.25, 0.5, 0.75})
+    {
+      std::array<double, 3> x;
+      for(int c = 0; c < 3; ++c) x[c] = (1 - t) * S.points[i][c] + t * S.points[j][c];
+      far = (std::max)(far, std::abs(x[2] - dome(x[0], x[1])));
+    }
+    return far;
+  };
+  BOOST_TEST_REQUIRE(farthest_on(soup, a, b) > 0.95 * k);
+  SQ::Quad_soup rotated = soup;
+  BOOST_TEST(SQ::rotate_far_edges(rotated, A.complex(), G, {}, 0.1 * k) == 0u);   // every diagonal under the top
+  SQ::Quad_soup kept = soup;
+  BOOST_TEST(SQ::split_far_edges(kept, A.complex(), G, {}, 2 * k) == 0u);   // nothing that far
+  BOOST_TEST((kept.quads == soup.quads));
+  BOOST_TEST(kept.points.size() == soup.points.size());
+  std::vector<char> changed;
+  BOOST_TEST_REQUIRE(SQ::split_far_edges(soup, A.complex(), G, {}, 0.1 * k, &changed, -0.5) == 1u);
+  BOOST_TEST_REQUIRE(soup.points.size() == 7u);
+  const std::size_t p = 6;
+  BOOST_TEST(std::abs(soup.points[p][2] - k) < 0.02 * k);   // on the top
+  BOOST_TEST(std::hypot(soup.points[p][0] - cx, soup.points[p][1] - cy) < 0.05 * s);
+  std::size_t edges_of_p = 0;
+  for(const auto& q : soup.quads)
+    for(int c = 0; c < 4; ++c)
+    {
+      BOOST_TEST((std::minmax(q[c], q[(c + 1) % 4]) != std::minmax(a, b)));   // the edge is gone
+      if(q[c] == p)
+      {
+        ++edges_of_p;
+        BOOST_TEST(farthest_on(soup, p, q[(c + 1) % 4]) < 0.3 * k);
+      }
+    }
+  BOOST_TEST(edges_of_p == 3u);
+  const auto Qb = SQ::compute_quad_mesh_quality(before);
+  const auto Qa = SQ::compute_quad_mesh_quality(quads_of(soup));
+  BOOST_TEST(Qa.quads == 3u);
+  BOOST_TEST(Qa.faces == 3u);
+  BOOST_TEST(Qa.inverted_quads == 0u);
+  BOOST_TEST(Qa.scaled_jacobian_min > 0.3);
+  BOOST_TEST(Qa.manifold);
+  BOOST_TEST(Qa.euler_characteristic == Qb.euler_characteristic);
+  BOOST_TEST(Qa.edges == Qb.edges + 2);
+  BOOST_TEST_REQUIRE(changed.size() == soup.points.size());
+  for(std::size_t v : {a, b, c1, c2, d1, d2, p}) BOOST_TEST(changed[v] == 1);
+}
+
+BOOST_AUTO_TEST_CASE(quads_read_along_the_nearer_diagonal)
+{
+  // A roof folded along the diagonal from (1, 0) to (0, 1) (two triangles, the corners (1, 0) and
+  // (0, 1) raised by h) and the quad of its four corners written from (0, 0): read along 0–2 it
+  // leaves the roof by about h/2 at its centre; choose_quad_diagonals() starts it from (1, 0), so
+  // that 0–2 is the fold, the same corners in the same cyclic order; a flat quad is left as it is
+  const double h = 0.4;
+  const std::vector<SQ::internal::Canonical_kernel::Triangle_3> roof{
+    {{0, 0, 0}, {1, 0, h}, {0, 1, h}}, {{1, 0, h}, {1, 1, 0}, {0, 1, h}}, {{2, 0, 0}, {3, 0, 0}, {3, 1, 0}}, {{2, 0, 0}, {3, 1, 0}, {2, 1, 0}}};
+  const SQ::internal::Input_triangles tree(roof);
+  SQ::Quad_soup soup;
+  soup.points = {{0, 0, 0}, {1, 0, h}, {1, 1, 0}, {0, 1, h}, {2, 0, 0}, {3, 0, 0}, {3, 1, 0}, {2, 1, 0}};
+  soup.quads = {{0, 1, 2, 3}, {4, 5, 6, 7}};
+  auto distance_of_halves = [&](const SQ::Quad_soup& S) {
+    const auto& q = S.quads[0];
+    double far = 0;
+    for(const auto& t : {std::array<std::size_t, 3>{q[0], q[1], q[2]}, std::array<std::size_t, 3>{q[0], q[2], q[3]}})
+    {
+      const auto& x = S.points[t[0]];
+      const auto& y = S.points[t[1]];
+      const auto& z = S.points[t[2]];
+      const SQ::internal::Canonical_kernel::Point_3 c((x[0] + y[0] + z[0]) / 3, (x[1] + y[1] + z[1]) / 3, (x[2] + y[2] + z[2]) / 3);
+      far = (std::max)(far, std::sqrt(tree.squared_distance(c)));
+    }
+    return far;
+  };
+  BOOST_TEST_REQUIRE(distance_of_halves(soup) > 0.1 * h);
+  BOOST_TEST(SQ::internal::choose_quad_diagonals(tree, soup) == 1u);
+  BOOST_TEST((soup.quads[0] == std::array<std::size_t, 4>{1, 2, 3, 0}));
+  BOOST_TEST((soup.quads[1] == std::array<std::size_t, 4>{4, 5, 6, 7}));
+  BOOST_TEST(distance_of_halves(soup) < 1e-12);
+  BOOST_TEST(SQ::internal::choose_quad_diagonals(tree, soup) == 0u);   // already along the fold
+}
+
 BOOST_AUTO_TEST_CASE(fit_draws_the_quads_onto_a_peak)
 {
   // A cone z = 1 − r / (π/4) (0 beyond) round the centre of the square's fine grid, and a 7 × 7
@@ -2278,7 +2385,10 @@ BOOST_AUTO_TEST_CASE(cgal_meshes_end_to_end)
       // over a hoof no longer folds: 1.60 % and one inverted quad before)
       BOOST_TEST(Qm.inverted_quads == 0u, Qm.inverted_quads);   // 6 before the collapses
       BOOST_TEST(R.vertex_distance < 0.02);
-      BOOST_TEST(Qm.hausdorff_relative < 0.0125);   // 2.7 % before the fit to the input
+      // (2.7 % before the fit to the input; 1.17 % before the splits of the long edges from the
+      // muzzle's node of valence 8, which the pipeline's midpoint samples did not see)
+      BOOST_TEST(Qm.hausdorff_relative < 0.01);
+      BOOST_TEST(R.split_edges > 0u);
     }
     // knot1: its nodes of valence six and more left long edges cutting under the tube (2.9 %)
     // until the relaxation repaired stretched quads too

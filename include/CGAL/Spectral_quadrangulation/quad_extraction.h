@@ -2358,6 +2358,219 @@ std::size_t rotate_and_relax(Quad_soup& soup, const internal::Triangle_complex& 
   return rotations;
 }
 
+/// Splits the interior edges of `soup` that run farther than `far` from the input (samples at a
+/// quarter, half and three quarters) by a new point p in the hexagon of their two quads: quads
+/// (a, b, c1, d1) and (b, a, c2, d2), the hexagon a, c2, d2, b, c1, d1, become three quads about
+/// p, joined to every other corner of it (a, d2, c1 or c2, b, d1), p at the input point nearest
+/// the hexagon's centroid. Of the two, the one leaving fewer irregular vertices is taken (then
+/// the nearer), when p's edges are under three quarters of the old edge's distance from the
+/// input, the new quads' halves are nearer than it, and their worst scaled Jacobian is over
+/// min(the old pair's, `quality`). Why: a long edge from a node of high valence that cuts under a
+/// bulge whose other diagonals fold the quads (cow's muzzle: an edge 5.8 mean edges long from a
+/// node of 8 quads, 1.17 % of the diagonal off; rotating it left two quads inverted) is halved
+/// by p, which sits on the surface. The cost: p has three quads, and two hexagon corners gain one;
+/// V + 1, E + 2, F + 1 (χ kept), pure quads. The soup's `quad_side_lines` and `diagonal_points`
+/// are cleared (as after a collapse). One split per quad a call; `changed_points` (when given)
+/// flags the hexagons' corners and the new points, which the caller relaxes. Returns the splits.
+inline std::size_t split_far_edges(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                                   const std::vector<std::vector<std::size_t>>& feature_polylines, double far,
+                                   std::vector<char>* changed_points = nullptr, double quality = 0.1)
+{
+  if(geometry.point.empty() || soup.quads.empty() || !(far > 0)) return 0;
+  typedef internal::Soup_on_input::K K;
+  typedef K::Point_3 P;
+  typedef std::pair<std::size_t, std::size_t> Edge;
+  const internal::Soup_on_input on(soup, complex, geometry, feature_polylines);
+  auto at = [&](std::size_t v) { return P(soup.points[v][0], soup.points[v][1], soup.points[v][2]); };
+  auto distance = [&](const P& x) { return std::sqrt(on.input_tree.squared_distance(x)); };
+  auto edge_distance = [&](std::size_t a, std::size_t b) {
+    double m = 0;
+    for(double t : {0.25, 0.5, 0.75}) m = (std::max)(m, distance(at(a) + t * (at(b) - at(a))));
+    return m;
+  };
+  std::map<Edge, std::vector<std::size_t>> edge_quads;
+  for(std::size_t k = 0; k < soup.quads.size(); ++k)
+    for(int j = 0; j < 4; ++j) edge_quads[std::minmax(soup.quads[k][j], soup.quads[k][(j + 1) % 4])].push_back(k);
+  std::vector<std::size_t> valence(soup.points.size(), 0);
+  for(const auto& q : soup.quads)
+    for(std::size_t v : q) ++valence[v];
+  std::vector<std::pair<double, Edge>> far_edges;
+  for(const auto& [e, quads] : edge_quads)
+  {
+    if(quads.size() != 2 || on.stays[e.first] || on.stays[e.second]) continue;
+    const double half = 0.5 * std::sqrt(CGAL::squared_distance(at(e.first), at(e.second)));
+    if(half + (std::max)(distance(at(e.first)), distance(at(e.second))) <= far) continue;
+    const double d = edge_distance(e.first, e.second);
+    if(d > far) far_edges.push_back({d, e});
+  }
+  std::sort(far_edges.begin(), far_edges.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+  const bool normals = soup.quad_normal.size() == soup.quads.size();
+  std::vector<char> touched(soup.quads.size(), 0);
+  std::size_t splits = 0;
+  for(const auto& [old_distance, e] : far_edges)
+  {
+    const std::vector<std::size_t>& quads = edge_quads[e];
+    const std::size_t k1 = quads[0], k2 = quads[1];
+    if(touched[k1] || touched[k2]) continue;
+    auto starting = [&](std::size_t k, std::size_t a, std::size_t b) {
+      std::array<std::size_t, 4> q = soup.quads[k];
+      for(int r = 0; r < 4 && !(q[0] == a && q[1] == b); ++r) std::rotate(q.begin(), q.begin() + 1, q.end());
+      return q;
+    };
+    std::array<std::size_t, 4> q1 = starting(k1, e.first, e.second), q2 = starting(k2, e.second, e.first);
+    if(!(q1[0] == e.first && q1[1] == e.second))
+    {
+      q1 = starting(k1, e.second, e.first);
+      q2 = starting(k2, e.first, e.second);
+    }
+    if(q1[1] != q2[0] || q1[0] != q2[1]) continue;
+    const std::array<std::size_t, 6> h = {q1[0], q2[2], q2[3], q1[1], q1[2], q1[3]};
+    std::array<std::size_t, 6> sorted = h;
+    std::sort(sorted.begin(), sorted.end());
+    if(std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;
+    const double old_worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
+    const std::array<std::size_t, 4> old1 = soup.quads[k1], old2 = soup.quads[k2];
+    const std::array<double, 3> n1 = normals ? soup.quad_normal[k1] : std::array<double, 3>{0., 0., 0.};
+    const std::array<double, 3> n2 = normals ? soup.quad_normal[k2] : std::array<double, 3>{0., 0., 0.};
+    const std::array<double, 3> n = {n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]};
+    // p: the input point nearest the hexagon's centroid, a new point of the soup while trying
+    K::Vector_3 sum(0, 0, 0);
+    for(std::size_t v : h) sum = sum + (at(v) - CGAL::ORIGIN);
+    const P p = on.input_tree.closest_point_and_index(CGAL::ORIGIN + sum / 6.).first;
+    const std::size_t pi = soup.points.size();
+    soup.points.push_back({p.x(), p.y(), p.z()});
+    soup.quads.push_back(old1);
+    if(normals) soup.quad_normal.push_back(n);
+    auto irregular = [](std::size_t v) { return v != 4 ? 1 : 0; };
+    const int before = irregular(valence[h[0]]) + irregular(valence[h[2]]) + irregular(valence[h[3]]) + irregular(valence[h[4]]) +
+                       irregular(valence[h[1]]) + irregular(valence[h[5]]);
+    double best = 0.75 * old_distance;
+    int best_irregularity = std::numeric_limits<int>::max(), chosen = -1;
+    for(int r = 0; r < 2; ++r)
+    {
+      auto H = [&](int j) { return h[std::size_t((j + r) % 6)]; };
+      // p joined to H(0), H(2), H(4): H(0) and H(3) hold as many quads, H(2) and H(4) one more
+      soup.quads[k1] = {H(0), H(1), H(2), pi};
+      soup.quads[k2] = {H(2), H(3), H(4), pi};
+      soup.quads.back() = {H(4), H(5), H(0), pi};
+      if(normals) soup.quad_normal[k1] = soup.quad_normal[k2] = n;
+      std::array<std::size_t, 6> v_after;
+      for(int j = 0; j < 6; ++j) v_after[std::size_t(j)] = valence[H(j)];
+      // the edge a–b is gone: its ends lose a quad, p's three corners gain one
+      for(int j = 0; j < 6; ++j)
+      {
+        if(H(j) == e.first || H(j) == e.second) --v_after[std::size_t(j)];
+        if(j % 2 == 0) ++v_after[std::size_t(j)];
+      }
+      int irregularity = 1 - before;   // p: three quads
+      for(std::size_t x : v_after) irregularity += irregular(x);
+      double d = 0;
+      for(int j = 0; j < 6; j += 2) d = (std::max)(d, edge_distance(pi, H(j)));
+      if(!(d < 0.75 * old_distance) || irregularity > best_irregularity || (irregularity == best_irregularity && !(d < best))) continue;
+      double worst = 1;
+      bool near = true;
+      for(std::size_t k : {k1, k2, soup.quads.size() - 1})
+      {
+        worst = (std::min)(worst, internal::quad_scaled_jacobian(soup, k));
+        const auto& q = soup.quads[k];
+        near = near && distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]))) < old_distance &&
+               distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))) < old_distance &&
+               distance(CGAL::centroid(at(q[1]), at(q[2]), at(q[3]))) < old_distance &&
+               distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[3]))) < old_distance;
+      }
+      if(near && worst > (std::min)(old_worst, quality))
+      {
+        best = d;
+        best_irregularity = irregularity;
+        chosen = r;
+      }
+    }
+    if(chosen < 0)
+    {
+      soup.points.pop_back();
+      soup.quads.pop_back();
+      soup.quads[k1] = old1;
+      soup.quads[k2] = old2;
+      if(normals)
+      {
+        soup.quad_normal.pop_back();
+        soup.quad_normal[k1] = n1;
+        soup.quad_normal[k2] = n2;
+      }
+      continue;
+    }
+    auto H = [&](int j) { return h[std::size_t((j + chosen) % 6)]; };
+    soup.quads[k1] = {H(0), H(1), H(2), pi};
+    soup.quads[k2] = {H(2), H(3), H(4), pi};
+    soup.quads.back() = {H(4), H(5), H(0), pi};
+    if(!soup.quad_patch.empty()) soup.quad_patch.push_back(soup.quad_patch[k1]);
+    --valence[e.first];
+    --valence[e.second];
+    for(int j = 0; j < 6; j += 2) ++valence[H(j)];
+    valence.push_back(3);
+    edge_quads.erase(e);
+    touched[k1] = touched[k2] = 1;
+    touched.push_back(1);
+    if(changed_points)
+    {
+      changed_points->resize(soup.points.size(), 0);
+      for(std::size_t v : h) (*changed_points)[v] = 1;
+      (*changed_points)[pi] = 1;
+    }
+    ++splits;
+  }
+  if(splits > 0)
+  {
+    soup.quad_side_lines.clear();
+    soup.diagonal_points.clear();
+  }
+  return splits;
+}
+
+/// Up to `rounds` rounds of split_far_edges() on `soup` for the edges farther than `share` of the
+/// distance and than `least`, each relaxed about the new quads and fitted (as in
+/// rotate_and_relax()), until `distance` (the soup's, `distance_of(soup)` as the caller measures
+/// it, on entry and on return) is at most `enough`. A round goes on from the last even when that
+/// was farther (a split may first leave its quads' other long sides far, which the next round
+/// splits), while no more quads are inverted than in the soup kept; the nearest soup is kept.
+/// Returns the splits it holds.
+template <class Distance>
+std::size_t split_and_relax(Quad_soup& soup, const internal::Triangle_complex& complex, const Layout_geometry& geometry,
+                            const std::vector<std::vector<std::size_t>>& feature_polylines, double& distance,
+                            const Distance& distance_of, double least, double enough, int rounds = 3, double share = 0.6)
+{
+  std::size_t splits = 0, splits_now = 0;
+  if(!(distance > enough)) return 0;
+  Quad_soup current = soup;
+  double current_distance = distance;
+  for(int round = 0; round < rounds && distance > enough; ++round)
+  {
+    Quad_soup split = current;
+    std::vector<char> changed;
+    const std::size_t n = split_far_edges(split, complex, geometry, feature_polylines, (std::max)(least, share * current_distance), &changed, -0.5);
+    if(n == 0) break;
+    changed.resize(split.points.size(), 0);
+    std::vector<char> ring(changed);
+    for(const auto& q : split.quads)
+      if(changed[q[0]] || changed[q[1]] || changed[q[2]] || changed[q[3]])
+        for(std::size_t v : q) ring[v] = 1;
+    relax_quad_soup(split, complex, geometry, 3, 17, feature_polylines, ring);
+    fit_quad_soup_to_input(split, complex, geometry, feature_polylines);
+    const double d = distance_of(split);
+    if(internal::inverted_quads(split) > internal::inverted_quads(soup)) break;
+    current = std::move(split);
+    current_distance = d;
+    splits_now += n;
+    if(d < distance)
+    {
+      soup = current;
+      distance = d;
+      splits = splits_now;
+    }
+  }
+  return splits;
+}
+
 /// Writes `soup` into `out` (a model of `MutableFaceGraph`, cleared first).
 /// \cgalNamedParamsBegin
 ///   \cgalParamNBegin{vertex_point_map} the output's points; default: its `vertex_point` map.\cgalParamNEnd

@@ -9,7 +9,7 @@
 // layout.{patches,target_patches,nodes,irregular_nodes,subdivision,eigenvalue,e_square,candidates,
 // valid_candidates,constrained,constrained_layout,iterations,feature_edges,feature_vertices_on_grid_lines,
 // alternatives_tried,thin_part_extrema,vertex_distance,primal_complex,stripe_orientation,
-// direction_sizing,direction_sizing_range,field_deviation,collapsed_quads,fitted_points,untangled_points,rotated_edges,refinements}, seconds.{operators,
+// direction_sizing,direction_sizing_range,field_deviation,collapsed_quads,fitted_points,untangled_points,rotated_edges,split_edges,refinements}, seconds.{operators,
 // direction_field,eigenfunctions,selection,constrained,parameterization,extraction,total},
 // peak_memory_mb.
 #ifndef CGAL_SPECTRAL_QUADRANGULATION_WRITE_REPORT_H
@@ -85,7 +85,7 @@ inline void write_report_JSON(std::ostream& out, const Quadrangulation_report& R
       << ",\"vertex_distance\":" << json_number(R.vertex_distance) << ",\"primal_complex\":" << flag(R.primal_complex)
       << ",\"stripe_orientation\":" << flag(R.stripe_orientation) << ",\"direction_sizing\":" << flag(R.direction_sizing)
       << ",\"direction_sizing_range\":" << json_number(R.direction_sizing_range)
-      << ",\"field_deviation\":" << json_number(R.field_deviation) << ",\"collapsed_quads\":" << R.collapsed_quads << ",\"fitted_points\":" << R.fitted_points << ",\"untangled_points\":" << R.untangled_points << ",\"rotated_edges\":" << R.rotated_edges << ",\"refinements\":" << R.refinements << "},"
+      << ",\"field_deviation\":" << json_number(R.field_deviation) << ",\"collapsed_quads\":" << R.collapsed_quads << ",\"fitted_points\":" << R.fitted_points << ",\"untangled_points\":" << R.untangled_points << ",\"rotated_edges\":" << R.rotated_edges << ",\"split_edges\":" << R.split_edges << ",\"refinements\":" << R.refinements << "},"
       << "\"seconds\":{\"operators\":" << json_number(R.seconds_operators)
       << ",\"direction_field\":" << json_number(R.seconds_direction_field)
       << ",\"eigenfunctions\":" << json_number(R.seconds_eigenfunctions) << ",\"selection\":" << json_number(R.seconds_selection)
