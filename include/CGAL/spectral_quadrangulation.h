@@ -764,40 +764,60 @@ inline std::vector<Canonical_kernel::Triangle_3> input_triangles(const Canonical
   return triangles;
 }
 
+// Points on the quads of a soup whose largest distance to the input (`tree`) is sought, each with
+// an upper bound: a sample is no farther from the input than a corner of its quad plus that
+// corner's distance, so only those whose bound passes the farthest so far are searched.
+struct Soup_samples
+{
+  typedef Canonical_kernel::Point_3 P;
+  const Input_triangles& tree;
+  const Quad_soup& soup;
+  std::vector<double> corner;   // each point's distance to the input
+  std::vector<P> samples;
+  std::vector<double> bound;
+
+  Soup_samples(const Input_triangles& t, const Quad_soup& s) : tree(t), soup(s), corner(s.points.size(), 0.)
+  {
+    run_all(soup.points.size(), [&](std::size_t i) { corner[i] = std::sqrt(CGAL::to_double(tree.squared_distance(at(i)))); });
+  }
+  P at(std::size_t i) const { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); }
+  // x, on the quad with the corners `from`
+  template <class Corners>
+  void add(const P& x, const Corners& from)
+  {
+    double b = std::numeric_limits<double>::infinity();
+    for(std::size_t c : from) b = (std::min)(b, std::sqrt(CGAL::to_double(CGAL::squared_distance(x, at(c)))) + corner[c]);
+    samples.push_back(x);
+    bound.push_back(padded_bound(b));
+  }
+  double largest() const
+  {
+    return largest_within_bounds(bound, [&](std::size_t k) { return std::sqrt(CGAL::to_double(tree.squared_distance(samples[k]))); });
+  }
+};
+
 // The largest distance to the input (`tree`) of the quads of `soup`, from their halves' centroids and edge midpoints (a
 // quad bridging a gap, or a long edge from a node of high valence cutting under a bulge, leaves
 // every input vertex near it and is only seen from this side).
 inline double largest_quad_distance(const Input_triangles& tree, const Quad_soup& soup)
 {
-  typedef Canonical_kernel::Point_3 P;
   if(soup.quads.empty()) return 0.;
-  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  // a sample is no farther from the input than a corner of its quad plus that corner's distance
-  std::vector<double> corner(soup.points.size(), 0.);
-  auto corner_distance = [&](std::size_t i) { corner[i] = std::sqrt(CGAL::to_double(tree.squared_distance(at(i)))); };
-  run_all(soup.points.size(), corner_distance);
-  std::vector<P> samples;
-  std::vector<double> bound;
-  auto add = [&](const P& x, std::initializer_list<std::size_t> from) {
-    double b = std::numeric_limits<double>::infinity();
-    for(std::size_t c : from) b = (std::min)(b, std::sqrt(CGAL::to_double(CGAL::squared_distance(x, at(c)))) + corner[c]);
-    samples.push_back(x);
-    bound.push_back(padded_bound(b));
-  };
+  Soup_samples S(tree, soup);
+  auto at = [&](std::size_t i) { return S.at(i); };
   std::vector<std::pair<std::size_t, std::size_t>> edges;
   edges.reserve(4 * soup.quads.size());
   for(const auto& q : soup.quads)
   {
     // points of the quad's surface as measured (cut along the diagonal 0–2): the centroid of four
     // corners off a plane is on neither half
-    add(CGAL::centroid(at(q[0]), at(q[1]), at(q[2])), {q[0], q[1], q[2]});
-    add(CGAL::centroid(at(q[0]), at(q[2]), at(q[3])), {q[0], q[2], q[3]});
+    S.add(CGAL::centroid(at(q[0]), at(q[1]), at(q[2])), std::array<std::size_t, 3>{q[0], q[1], q[2]});
+    S.add(CGAL::centroid(at(q[0]), at(q[2]), at(q[3])), std::array<std::size_t, 3>{q[0], q[2], q[3]});
     for(int a = 0; a < 4; ++a) edges.push_back(std::minmax(q[a], q[(a + 1) % 4]));
   }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());   // an inner edge once, not twice
-  for(const auto& [a, b] : edges) add(CGAL::midpoint(at(a), at(b)), {a, b});
-  return largest_within_bounds(bound, [&](std::size_t k) { return std::sqrt(CGAL::to_double(tree.squared_distance(samples[k]))); });
+  for(const auto& [a, b] : edges) S.add(CGAL::midpoint(at(a), at(b)), std::array<std::size_t, 2>{a, b});
+  return S.largest();
 }
 
 // Each quad of `soup` written from the corner that puts its diagonal 0–2 along the input: the
@@ -835,14 +855,9 @@ inline std::size_t choose_quad_diagonals(const Input_triangles& tree, Quad_soup&
 // muzzle: 0.86 % of the diagonal at the midpoint, 1.17 % off it).
 inline double largest_dense_quad_distance(const Input_triangles& tree, const Quad_soup& soup)
 {
-  typedef Canonical_kernel::Point_3 P;
   if(soup.quads.empty()) return 0.;
-  auto at = [&](std::size_t i) { return P(soup.points[i][0], soup.points[i][1], soup.points[i][2]); };
-  std::vector<double> corner(soup.points.size(), 0.);
-  auto corner_distance = [&](std::size_t i) { corner[i] = std::sqrt(CGAL::to_double(tree.squared_distance(at(i)))); };
-  run_all(soup.points.size(), corner_distance);
-  std::vector<P> samples;
-  std::vector<double> bound;
+  Soup_samples S(tree, soup);
+  auto at = [&](std::size_t i) { return S.at(i); };
   double mean = 0;
   for(const auto& q : soup.quads)
     for(int a = 0; a < 4; ++a) mean += std::sqrt(CGAL::to_double(CGAL::squared_distance(at(q[a]), at(q[(a + 1) % 4]))));
@@ -856,18 +871,14 @@ inline double largest_dense_quad_distance(const Input_triangles& tree, const Qua
       for(int i = 0; i <= m; ++i)
         for(int j = 0; i + j <= m; ++j)
         {
-          if((i == 0 && j == 0) || i == m || j == m) continue;   // the corners: searched above
+          if((i == 0 && j == 0) || i == m || j == m) continue;   // the corners: measured already
           const double b1 = double(i) / m, b2 = double(j) / m;
-          const P x = CGAL::barycenter(at(t[0]), 1. - b1 - b2, at(t[1]), b1, at(t[2]), b2);
-          double b = std::numeric_limits<double>::infinity();
-          for(std::size_t c : t) b = (std::min)(b, std::sqrt(CGAL::to_double(CGAL::squared_distance(x, at(c)))) + corner[c]);
-          samples.push_back(x);
-          bound.push_back(padded_bound(b));
+          S.add(CGAL::barycenter(at(t[0]), 1. - b1 - b2, at(t[1]), b1, at(t[2]), b2), t);
         }
     }
   double far = 0;
-  for(double c : corner) far = (std::max)(far, c);
-  return (std::max)(far, largest_within_bounds(bound, [&](std::size_t k) { return std::sqrt(CGAL::to_double(tree.squared_distance(samples[k]))); }));
+  for(double c : S.corner) far = (std::max)(far, c);
+  return (std::max)(far, S.largest());
 }
 
 // The vertices within `radius` (along mesh edges) of a vertex farther than `far` from the quads:

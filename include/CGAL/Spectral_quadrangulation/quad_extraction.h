@@ -32,6 +32,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <map>
@@ -2157,6 +2158,86 @@ inline std::size_t fit_quad_soup_to_input(Quad_soup& soup, const internal::Trian
   return moves;
 }
 
+namespace internal {
+
+// The interior edges of a soup that run farther than `far` from the input (the farthest of their
+// samples at a quarter, half and three quarters), farthest first, with the quads at every edge;
+// edges at points that stay (`Soup_on_input`) are left out.
+struct Far_edges
+{
+  typedef std::pair<std::size_t, std::size_t> Edge;
+  std::map<Edge, std::vector<std::size_t>> edge_quads;
+  std::vector<std::pair<double, Edge>> far;   // (distance, edge)
+
+  Far_edges(const Quad_soup& soup, const Soup_on_input& on, double far_from_input) : soup_(soup), on_(on)
+  {
+    for(std::size_t k = 0; k < soup.quads.size(); ++k)
+      for(int j = 0; j < 4; ++j) edge_quads[std::minmax(soup.quads[k][j], soup.quads[k][(j + 1) % 4])].push_back(k);
+    // a sample of an edge is no farther from the input than half the edge plus its ends'
+    // distance: most edges need no search
+    std::vector<double> point_distance(soup.points.size(), -1.);
+    auto distance_of_point = [&](std::size_t v) {
+      if(point_distance[v] < 0) point_distance[v] = distance(at(v));
+      return point_distance[v];
+    };
+    for(const auto& [e, quads] : edge_quads)
+    {
+      if(quads.size() != 2 || on.stays[e.first] || on.stays[e.second]) continue;
+      const double half = 0.5 * std::sqrt(CGAL::squared_distance(at(e.first), at(e.second)));
+      if(half + (std::max)(distance_of_point(e.first), distance_of_point(e.second)) <= far_from_input) continue;
+      const double d = edge_distance(e.first, e.second);
+      if(d > far_from_input) far.push_back({d, e});
+    }
+    std::sort(far.begin(), far.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
+  }
+  Soup_on_input::K::Point_3 at(std::size_t v) const
+  {
+    return Soup_on_input::K::Point_3(soup_.points[v][0], soup_.points[v][1], soup_.points[v][2]);
+  }
+  double distance(const Soup_on_input::K::Point_3& x) const { return std::sqrt(on_.input_tree.squared_distance(x)); }
+  double edge_distance(std::size_t a, std::size_t b) const
+  {
+    double m = 0;
+    for(double t : {0.25, 0.5, 0.75}) m = (std::max)(m, distance(at(a) + t * (at(b) - at(a))));
+    return m;
+  }
+  // Whether the halves of quad q, cut either way, have their centroids nearer the input than d.
+  bool halves_nearer(const std::array<std::size_t, 4>& q, double d) const
+  {
+    return distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]))) < d && distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))) < d &&
+           distance(CGAL::centroid(at(q[1]), at(q[2]), at(q[3]))) < d && distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[3]))) < d;
+  }
+  // The hexagon a, c2, d2, b, c1, d1 (counter-clockwise) of the quads (a, b, c1, d1) and
+  // (b, a, c2, d2) at edge e = {a, b} (k1, k2: the two quads), or nothing when they are not
+  // consistently oriented or share more than the edge.
+  std::optional<std::array<std::size_t, 6>> hexagon(std::size_t k1, std::size_t k2, const Edge& e) const
+  {
+    auto starting = [&](std::size_t k, std::size_t a, std::size_t b) {
+      std::array<std::size_t, 4> q = soup_.quads[k];
+      for(int r = 0; r < 4 && !(q[0] == a && q[1] == b); ++r) std::rotate(q.begin(), q.begin() + 1, q.end());
+      return q;
+    };
+    std::array<std::size_t, 4> q1 = starting(k1, e.first, e.second), q2 = starting(k2, e.second, e.first);
+    if(!(q1[0] == e.first && q1[1] == e.second))
+    {
+      q1 = starting(k1, e.second, e.first);
+      q2 = starting(k2, e.first, e.second);
+    }
+    if(q1[1] != q2[0] || q1[0] != q2[1]) return std::nullopt;
+    const std::array<std::size_t, 6> h = {q1[0], q2[2], q2[3], q1[1], q1[2], q1[3]};
+    std::array<std::size_t, 6> sorted = h;
+    std::sort(sorted.begin(), sorted.end());
+    if(std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return std::nullopt;
+    return h;
+  }
+
+private:
+  const Quad_soup& soup_;
+  const Soup_on_input& on_;
+};
+
+} // namespace internal
+
 /// Rotates the interior edges of `soup` that run farther than `far` from the input (samples at a
 /// quarter, half and three quarters) to another diagonal of the hexagon their two quads make:
 /// quads (a, b, c1, d1) and (b, a, c2, d2) become (c2, d2, b, c1) and (c1, d1, a, c2), or
@@ -2181,65 +2262,22 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
                                     std::vector<char>* changed_points = nullptr, double quality = 0.1)
 {
   if(geometry.point.empty() || soup.quads.empty() || !(far > 0)) return 0;
-  typedef internal::Soup_on_input::K K;
-  typedef K::Point_3 P;
-  typedef std::pair<std::size_t, std::size_t> Edge;
   const internal::Soup_on_input on(soup, complex, geometry, feature_polylines);
-  auto at = [&](std::size_t v) { return P(soup.points[v][0], soup.points[v][1], soup.points[v][2]); };
-  auto distance = [&](const P& x) { return std::sqrt(on.input_tree.squared_distance(x)); };
-  auto edge_distance = [&](std::size_t a, std::size_t b) {
-    double m = 0;
-    for(double t : {0.25, 0.5, 0.75}) m = (std::max)(m, distance(at(a) + t * (at(b) - at(a))));
-    return m;
-  };
-  std::map<Edge, std::vector<std::size_t>> edge_quads;
-  for(std::size_t k = 0; k < soup.quads.size(); ++k)
-    for(int j = 0; j < 4; ++j) edge_quads[std::minmax(soup.quads[k][j], soup.quads[k][(j + 1) % 4])].push_back(k);
+  internal::Far_edges F(soup, on, far);
+  auto& edge_quads = F.edge_quads;
   std::vector<std::size_t> valence(soup.points.size(), 0);
   for(const auto& q : soup.quads)
     for(std::size_t v : q) ++valence[v];
-  // a sample of an edge is no farther from the input than half the edge plus its ends' distance:
-  // most edges need no search
-  std::vector<double> point_distance(soup.points.size(), -1.);
-  auto distance_of_point = [&](std::size_t v) {
-    if(point_distance[v] < 0) point_distance[v] = distance(at(v));
-    return point_distance[v];
-  };
-  std::vector<std::pair<double, Edge>> far_edges;
-  for(const auto& [e, quads] : edge_quads)
-  {
-    if(quads.size() != 2 || on.stays[e.first] || on.stays[e.second]) continue;
-    const double half = 0.5 * std::sqrt(CGAL::squared_distance(at(e.first), at(e.second)));
-    if(half + (std::max)(distance_of_point(e.first), distance_of_point(e.second)) <= far) continue;
-    const double d = edge_distance(e.first, e.second);
-    if(d > far) far_edges.push_back({d, e});
-  }
-  std::sort(far_edges.begin(), far_edges.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
   std::vector<char> touched(soup.quads.size(), 0);
   std::size_t changed = 0;
-  for(const auto& [old_distance, e] : far_edges)
+  for(const auto& [old_distance, e] : F.far)
   {
     const std::vector<std::size_t>& quads = edge_quads[e];
     const std::size_t k1 = quads[0], k2 = quads[1];
     if(touched[k1] || touched[k2]) continue;
-    // q1 runs a → b, q2 b → a (both counter-clockwise)
-    auto starting = [&](std::size_t k, std::size_t a, std::size_t b) {
-      std::array<std::size_t, 4> q = soup.quads[k];
-      for(int r = 0; r < 4 && !(q[0] == a && q[1] == b); ++r) std::rotate(q.begin(), q.begin() + 1, q.end());
-      return q;
-    };
-    std::array<std::size_t, 4> q1 = starting(k1, e.first, e.second), q2 = starting(k2, e.second, e.first);
-    if(!(q1[0] == e.first && q1[1] == e.second))
-    {
-      q1 = starting(k1, e.second, e.first);
-      q2 = starting(k2, e.first, e.second);
-    }
-    if(q1[1] != q2[0] || q1[0] != q2[1]) continue;   // not two consistently oriented quads
-    // the hexagon, counter-clockwise: a, c2, d2, b, c1, d1
-    const std::array<std::size_t, 6> h = {q1[0], q2[2], q2[3], q1[1], q1[2], q1[3]};
-    std::array<std::size_t, 6> sorted = h;
-    std::sort(sorted.begin(), sorted.end());
-    if(std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;   // the quads share more than the edge
+    const auto hexagon = F.hexagon(k1, k2, e);
+    if(!hexagon) continue;
+    const std::array<std::size_t, 6>& h = *hexagon;
     const std::array<double, 3> n1 = soup.quad_normal.size() == soup.quads.size() ? soup.quad_normal[k1] : std::array<double, 3>{0, 0, 0};
     const std::array<double, 3> n2 = soup.quad_normal.size() == soup.quads.size() ? soup.quad_normal[k2] : std::array<double, 3>{0, 0, 0};
     const double old_worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
@@ -2253,7 +2291,7 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
     {
       const std::size_t u = h[std::size_t(r)], w = h[std::size_t(r + 3)];
       if(u == w || edge_quads.count(std::minmax(u, w)) || valence[u] >= 6 || valence[w] >= 6) continue;
-      const double d = edge_distance(u, w);
+      const double d = F.edge_distance(u, w);
       const std::size_t irregularity = off_four(valence[u] + 1) + off_four(valence[w] + 1) + off_four(valence[e.first] - 1) +
                                        off_four(valence[e.second] - 1);
       if(!(d < 0.75 * old_distance) || irregularity > best_irregularity || (irregularity == best_irregularity && !(d < best))) continue;
@@ -2262,15 +2300,7 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
       if(soup.quad_normal.size() == soup.quads.size())
         soup.quad_normal[k1] = soup.quad_normal[k2] = {n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]};
       const double worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
-      bool near = true;
-      for(std::size_t k : {k1, k2})
-      {
-        const auto& q = soup.quads[k];
-        near = near && distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]))) < old_distance &&
-               distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))) < old_distance &&
-               distance(CGAL::centroid(at(q[1]), at(q[2]), at(q[3]))) < old_distance &&
-               distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[3]))) < old_distance;
-      }
+      const bool near = F.halves_nearer(soup.quads[k1], old_distance) && F.halves_nearer(soup.quads[k2], old_distance);
       if(near && worst > (std::min)(old_worst, quality))
       {
         best = d;
@@ -2320,6 +2350,24 @@ inline std::size_t rotate_far_edges(Quad_soup& soup, const internal::Triangle_co
   return changed;
 }
 
+namespace internal {
+
+// The points flagged in `changed` (one flag a point or fewer) and the quads' ring about them
+// relaxed, then the soup fitted to the input: after a change of the connectivity.
+inline void relax_and_fit_about(Quad_soup& soup, std::vector<char> changed, const Triangle_complex& complex,
+                                const Layout_geometry& geometry, const std::vector<std::vector<std::size_t>>& feature_polylines)
+{
+  changed.resize(soup.points.size(), 0);
+  std::vector<char> ring(changed);
+  for(const auto& q : soup.quads)
+    if(changed[q[0]] || changed[q[1]] || changed[q[2]] || changed[q[3]])
+      for(std::size_t v : q) ring[v] = 1;
+  relax_quad_soup(soup, complex, geometry, 3, 17, feature_polylines, ring);
+  fit_quad_soup_to_input(soup, complex, geometry, feature_polylines);
+}
+
+} // namespace internal
+
 /// Up to `rounds` rounds of rotate_far_edges() on `soup` for the edges farther than `share` of
 /// `distance` (the soup's distance to the input on entry and on return, `distance_of(soup)` as the
 /// caller measures it), each followed by relax_quad_soup() over the points of the rotated quads and
@@ -2342,13 +2390,7 @@ std::size_t rotate_and_relax(Quad_soup& soup, const internal::Triangle_complex& 
     std::vector<char> changed;
     const std::size_t n = rotate_far_edges(rotated, complex, geometry, feature_polylines, share * distance, &changed, pass == 0 ? 0.1 : -0.5);
     if(n == 0) { ++pass; continue; }
-    changed.resize(rotated.points.size(), 0);
-    std::vector<char> ring(changed);
-    for(const auto& q : rotated.quads)
-      if(changed[q[0]] || changed[q[1]] || changed[q[2]] || changed[q[3]])
-        for(std::size_t v : q) ring[v] = 1;
-    relax_quad_soup(rotated, complex, geometry, 3, 17, feature_polylines, ring);
-    fit_quad_soup_to_input(rotated, complex, geometry, feature_polylines);
+    internal::relax_and_fit_about(rotated, changed, complex, geometry, feature_polylines);
     const double d = distance_of(rotated);
     if(!(d < distance) || internal::inverted_quads(rotated) > internal::inverted_quads(soup)) { ++pass; continue; }
     soup = std::move(rotated);
@@ -2379,55 +2421,24 @@ inline std::size_t split_far_edges(Quad_soup& soup, const internal::Triangle_com
   if(geometry.point.empty() || soup.quads.empty() || !(far > 0)) return 0;
   typedef internal::Soup_on_input::K K;
   typedef K::Point_3 P;
-  typedef std::pair<std::size_t, std::size_t> Edge;
   const internal::Soup_on_input on(soup, complex, geometry, feature_polylines);
-  auto at = [&](std::size_t v) { return P(soup.points[v][0], soup.points[v][1], soup.points[v][2]); };
-  auto distance = [&](const P& x) { return std::sqrt(on.input_tree.squared_distance(x)); };
-  auto edge_distance = [&](std::size_t a, std::size_t b) {
-    double m = 0;
-    for(double t : {0.25, 0.5, 0.75}) m = (std::max)(m, distance(at(a) + t * (at(b) - at(a))));
-    return m;
-  };
-  std::map<Edge, std::vector<std::size_t>> edge_quads;
-  for(std::size_t k = 0; k < soup.quads.size(); ++k)
-    for(int j = 0; j < 4; ++j) edge_quads[std::minmax(soup.quads[k][j], soup.quads[k][(j + 1) % 4])].push_back(k);
+  internal::Far_edges F(soup, on, far);
+  auto& edge_quads = F.edge_quads;
+  auto at = [&](std::size_t v) { return F.at(v); };
   std::vector<std::size_t> valence(soup.points.size(), 0);
   for(const auto& q : soup.quads)
     for(std::size_t v : q) ++valence[v];
-  std::vector<std::pair<double, Edge>> far_edges;
-  for(const auto& [e, quads] : edge_quads)
-  {
-    if(quads.size() != 2 || on.stays[e.first] || on.stays[e.second]) continue;
-    const double half = 0.5 * std::sqrt(CGAL::squared_distance(at(e.first), at(e.second)));
-    if(half + (std::max)(distance(at(e.first)), distance(at(e.second))) <= far) continue;
-    const double d = edge_distance(e.first, e.second);
-    if(d > far) far_edges.push_back({d, e});
-  }
-  std::sort(far_edges.begin(), far_edges.end(), [](const auto& x, const auto& y) { return x.first > y.first || (x.first == y.first && x.second < y.second); });
   const bool normals = soup.quad_normal.size() == soup.quads.size();
   std::vector<char> touched(soup.quads.size(), 0);
   std::size_t splits = 0;
-  for(const auto& [old_distance, e] : far_edges)
+  for(const auto& [old_distance, e] : F.far)
   {
     const std::vector<std::size_t>& quads = edge_quads[e];
     const std::size_t k1 = quads[0], k2 = quads[1];
     if(touched[k1] || touched[k2]) continue;
-    auto starting = [&](std::size_t k, std::size_t a, std::size_t b) {
-      std::array<std::size_t, 4> q = soup.quads[k];
-      for(int r = 0; r < 4 && !(q[0] == a && q[1] == b); ++r) std::rotate(q.begin(), q.begin() + 1, q.end());
-      return q;
-    };
-    std::array<std::size_t, 4> q1 = starting(k1, e.first, e.second), q2 = starting(k2, e.second, e.first);
-    if(!(q1[0] == e.first && q1[1] == e.second))
-    {
-      q1 = starting(k1, e.second, e.first);
-      q2 = starting(k2, e.first, e.second);
-    }
-    if(q1[1] != q2[0] || q1[0] != q2[1]) continue;
-    const std::array<std::size_t, 6> h = {q1[0], q2[2], q2[3], q1[1], q1[2], q1[3]};
-    std::array<std::size_t, 6> sorted = h;
-    std::sort(sorted.begin(), sorted.end());
-    if(std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) continue;
+    const auto hexagon = F.hexagon(k1, k2, e);
+    if(!hexagon) continue;
+    const std::array<std::size_t, 6>& h = *hexagon;
     const double old_worst = (std::min)(internal::quad_scaled_jacobian(soup, k1), internal::quad_scaled_jacobian(soup, k2));
     const std::array<std::size_t, 4> old1 = soup.quads[k1], old2 = soup.quads[k2];
     const std::array<double, 3> n1 = normals ? soup.quad_normal[k1] : std::array<double, 3>{0., 0., 0.};
@@ -2465,18 +2476,14 @@ inline std::size_t split_far_edges(Quad_soup& soup, const internal::Triangle_com
       int irregularity = 1 - before;   // p: three quads
       for(std::size_t x : v_after) irregularity += irregular(x);
       double d = 0;
-      for(int j = 0; j < 6; j += 2) d = (std::max)(d, edge_distance(pi, H(j)));
+      for(int j = 0; j < 6; j += 2) d = (std::max)(d, F.edge_distance(pi, H(j)));
       if(!(d < 0.75 * old_distance) || irregularity > best_irregularity || (irregularity == best_irregularity && !(d < best))) continue;
       double worst = 1;
       bool near = true;
       for(std::size_t k : {k1, k2, soup.quads.size() - 1})
       {
         worst = (std::min)(worst, internal::quad_scaled_jacobian(soup, k));
-        const auto& q = soup.quads[k];
-        near = near && distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[2]))) < old_distance &&
-               distance(CGAL::centroid(at(q[0]), at(q[2]), at(q[3]))) < old_distance &&
-               distance(CGAL::centroid(at(q[1]), at(q[2]), at(q[3]))) < old_distance &&
-               distance(CGAL::centroid(at(q[0]), at(q[1]), at(q[3]))) < old_distance;
+        near = near && F.halves_nearer(soup.quads[k], old_distance);
       }
       if(near && worst > (std::min)(old_worst, quality))
       {
@@ -2549,13 +2556,7 @@ std::size_t split_and_relax(Quad_soup& soup, const internal::Triangle_complex& c
     std::vector<char> changed;
     const std::size_t n = split_far_edges(split, complex, geometry, feature_polylines, (std::max)(least, share * current_distance), &changed, -0.5);
     if(n == 0) break;
-    changed.resize(split.points.size(), 0);
-    std::vector<char> ring(changed);
-    for(const auto& q : split.quads)
-      if(changed[q[0]] || changed[q[1]] || changed[q[2]] || changed[q[3]])
-        for(std::size_t v : q) ring[v] = 1;
-    relax_quad_soup(split, complex, geometry, 3, 17, feature_polylines, ring);
-    fit_quad_soup_to_input(split, complex, geometry, feature_polylines);
+    internal::relax_and_fit_about(split, changed, complex, geometry, feature_polylines);
     const double d = distance_of(split);
     if(internal::inverted_quads(split) > internal::inverted_quads(soup)) break;
     current = std::move(split);
