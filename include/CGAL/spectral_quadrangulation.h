@@ -87,6 +87,7 @@ struct Quadrangulation_report
   std::size_t fitted_points = 0;              ///< points moved to where quads and input were farthest apart (fit_quad_soup_to_input)
   std::size_t untangled_points = 0;           ///< point moves that untangled inverted quads (untangle_quad_soup)
   std::size_t rotated_edges = 0;              ///< quad edges turned in their hexagon where they left the surface (rotate_far_edges)
+  std::size_t split_edges = 0;                ///< long edges far from the input split by a point of three quads (split_far_edges)
   std::size_t feature_edges = 0, feature_corners = 0; ///< of the feature lines used for alignment
   std::size_t feature_vertices_on_grid_lines = 0; ///< feature vertices the parameterization put on a grid line
   bool constrained = false;                   ///< the constrained eigenproblem was solved
@@ -102,7 +103,6 @@ struct Quadrangulation_report
   /// With a user direction map: the mean angle in degrees (in [0, 45]) between the output's edges and the
   /// field modulo 90° (each edge against the field at the input vertex nearest its midpoint); 0 otherwise.
   double field_deviation = 0;
-  std::size_t split_edges = 0;                ///< long edges far from the input split by a point of three quads (split_far_edges)
   std::size_t alternatives_tried = 0;         ///< next candidates taken through the chain (quads missed the surface)
   std::size_t thin_part_extrema = 0;          ///< extrema of valence 2 kept on thin parts the layout had cut off
   /// Times a component was cut into four at its edge midpoints (the same surface) because no
