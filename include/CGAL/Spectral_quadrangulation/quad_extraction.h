@@ -2453,8 +2453,6 @@ inline std::size_t split_far_edges(Quad_soup& soup, const internal::Triangle_com
     soup.quads.push_back(old1);
     if(normals) soup.quad_normal.push_back(n);
     auto irregular = [](std::size_t v) { return v != 4 ? 1 : 0; };
-    const int before = irregular(valence[h[0]]) + irregular(valence[h[2]]) + irregular(valence[h[3]]) + irregular(valence[h[4]]) +
-                       irregular(valence[h[1]]) + irregular(valence[h[5]]);
     double best = 0.75 * old_distance;
     int best_irregularity = std::numeric_limits<int>::max(), chosen = -1;
     for(int r = 0; r < 2; ++r)
@@ -2465,16 +2463,15 @@ inline std::size_t split_far_edges(Quad_soup& soup, const internal::Triangle_com
       soup.quads[k2] = {H(2), H(3), H(4), pi};
       soup.quads.back() = {H(4), H(5), H(0), pi};
       if(normals) soup.quad_normal[k1] = soup.quad_normal[k2] = n;
-      std::array<std::size_t, 6> v_after;
-      for(int j = 0; j < 6; ++j) v_after[std::size_t(j)] = valence[H(j)];
-      // the edge a–b is gone: its ends lose a quad, p's three corners gain one
+      // the change in irregular vertices: p has three quads; the edge a–b is gone (its ends lose
+      // a quad) and p's three corners gain one
+      int irregularity = 1;
       for(int j = 0; j < 6; ++j)
       {
-        if(H(j) == e.first || H(j) == e.second) --v_after[std::size_t(j)];
-        if(j % 2 == 0) ++v_after[std::size_t(j)];
+        const std::size_t now = valence[H(j)];
+        const std::size_t after = now - (H(j) == e.first || H(j) == e.second ? 1 : 0) + (j % 2 == 0 ? 1 : 0);
+        irregularity += irregular(after) - irregular(now);
       }
-      int irregularity = 1 - before;   // p: three quads
-      for(std::size_t x : v_after) irregularity += irregular(x);
       double d = 0;
       for(int j = 0; j < 6; j += 2) d = (std::max)(d, F.edge_distance(pi, H(j)));
       if(!(d < 0.75 * old_distance) || irregularity > best_irregularity || (irregularity == best_irregularity && !(d < best))) continue;
