@@ -48,6 +48,7 @@ SQ::Discrete_operators flat_torus_with_direction(int N, double theta)
     psi[v] = theta - std::atan2(double(dy), double(dx));
   }
   ops.taylor = SQ::rotate_frames(ops.taylor, psi);
+  ops.orientation_hessian = SQ::rotate_frames(ops.orientation_hessian, psi);
   ops.frame_angle = psi;
   return ops;
 }
@@ -200,6 +201,45 @@ BOOST_AUTO_TEST_CASE(assembly_is_eigens_expression_bit_for_bit)
   // without Gram terms: the product alone
   const M P = SQ::internal::product_plus_grams(L, R, {});
   BOOST_TEST((P - M(L * R)).norm() == 0.);
+  // the lower triangle alone (for the solvers that read no more): the same entries, bit for bit
+  const M lower = SQ::internal::product_plus_grams(L, R, {{w1, &G1}, {w2, &G2}}, true);
+  const M expected_lower = expected.triangularView<Eigen::Lower>();
+  BOOST_TEST_REQUIRE(lower.nonZeros() == expected_lower.nonZeros());
+  BOOST_TEST(lower.nonZeros() < expected.nonZeros());
+  BOOST_TEST(std::equal(lower.outerIndexPtr(), lower.outerIndexPtr() + 61, expected_lower.outerIndexPtr()));
+  BOOST_TEST(std::equal(lower.innerIndexPtr(), lower.innerIndexPtr() + lower.nonZeros(), expected_lower.innerIndexPtr()));
+  BOOST_TEST(std::equal(lower.valuePtr(), lower.valuePtr() + lower.nonZeros(), expected_lower.valuePtr()));
+  // which solvers get the lower triangle only
+  static_assert(SQ::internal::Reads_lower_triangle<SQ::Eigen_sparse_linear_solver>::value);
+#ifdef CGAL_SQ_USE_CHOLMOD
+  static_assert(SQ::internal::Reads_lower_triangle<SQ::Cholmod_sparse_linear_solver>::value);
+#endif
+  static_assert(!SQ::internal::Reads_lower_triangle<
+                CGAL::Eigen_solver_traits<Eigen::ConjugateGradient<M, Eigen::Lower | Eigen::Upper>>>::value);
+  static_assert(!SQ::internal::Reads_lower_triangle<
+                CGAL::Eigen_solver_traits<Eigen::SimplicialLDLT<M, Eigen::Upper>>>::value);
+}
+
+BOOST_AUTO_TEST_CASE(any_triangle_the_solver_reads)
+{
+  // CHOLMOD (the default) gets A's lower triangle alone; a solver reading its upper triangle gets
+  // the whole matrix: the same minimum either way (the sphere's l = 3 space twisted by a field)
+  const Mesh m = unit_sphere(3);
+  std::vector<Vector> dirs(m.number_of_vertices());
+  for(auto v : m.vertices()) dirs[v] = Vector(-m.point(v).y(), m.point(v).x(), 0.3);
+  const SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::direction_map(CGAL::make_property_map(dirs)));
+  const SQ::Eigen_band band = SQ::compute_eigen_band(ops, 16, 0.);
+  SQ::Constrained_eigenproblem_options o;
+  o.orientation_weight = 2.;
+  const Eigen::VectorXd start = band.vectors.col(10);
+  const SQ::Constrained_eigenfunction lower = SQ::solve_constrained_eigenproblem(ops, 12., start, o);
+  typedef CGAL::Eigen_solver_traits<Eigen::SimplicialLDLT<CGAL::Eigen_sparse_matrix<double>::EigenType, Eigen::Upper>> Upper_solver;
+  const SQ::Constrained_eigenfunction upper =
+    SQ::solve_constrained_eigenproblem(ops, 12., start, o, SQP::sparse_linear_solver(Upper_solver()));
+  BOOST_TEST(lower.converged);
+  BOOST_TEST(upper.converged);
+  BOOST_TEST(lower.orientation_energy > 0.);
+  BOOST_TEST(std::abs(lower.mu - upper.mu) <= 1e-6 * std::abs(lower.mu), lower.mu << " vs " << upper.mu);
 }
 
 BOOST_AUTO_TEST_CASE(residual_identity_and_plain_inverse_iteration)

@@ -4,6 +4,7 @@
 #include <boost/test/unit_test.hpp>
 
 
+#include <CGAL/Spectral_quadrangulation/direction_field.h>
 #include <CGAL/Spectral_quadrangulation/discrete_operators.h>
 
 #include "test_meshes.h"
@@ -182,6 +183,62 @@ BOOST_AUTO_TEST_CASE(planar_polynomial_reproduction)
   for(std::size_t d = 2; d <= 5; ++d) BOOST_TEST(valences_border.count(d) == 1u, "border valence " << d);
 }
 
+// The orientation term's Hessian rows: a 1-ring fit with the value pinned where the full fit
+// took two rings at an interior vertex of valence ≥ 5, the Taylor rows elsewhere; exact on
+// quadratics either way, and turned with the frames.
+BOOST_AUTO_TEST_CASE(orientation_hessian_in_the_one_ring)
+{
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(0., 2. * CGAL_PI);
+  std::size_t refitted = 0;
+  for(unsigned seed = 1; seed <= 3; ++seed)
+  {
+    const Mesh m = irregular_planar_mesh(9, 7, seed, 300, 6);
+    std::vector<Vector> dirs(m.number_of_vertices());
+    for(auto v : m.vertices()) { const double a = angle(rng); dirs[v] = Vector(std::cos(a), std::sin(a), 0.); }
+    SQ::Discrete_operators ops = SQ::compute_discrete_operators(m, SQP::direction_map(CGAL::make_property_map(dirs)));
+    BOOST_TEST_REQUIRE(!ops.orientation_hessian.empty());
+    Eigen::VectorXd psi(m.number_of_vertices());
+    for(Eigen::Index i = 0; i < psi.size(); ++i) psi[i] = angle(rng);
+    for(int turn = 0; turn < 2; ++turn)
+    {
+      if(turn == 1) SQ::orient_frames(ops, ops.frame_angle + psi);   // both operators turn
+      const SQ::Hessian_operators& H = ops.orientation_hessian;
+      const double al = 1.3, be = -0.4, ga = 0.6;
+      Eigen::VectorXd f(m.number_of_vertices());
+      for(auto v : m.vertices())
+      {
+        const double x = m.point(v).x(), y = m.point(v).y();
+        f[v] = 0.3 + 1.1 * x - 0.7 * y + 0.5 * (al * x * x + 2 * be * x * y + ga * y * y);
+      }
+      const Eigen::VectorXd huu = H.Q_uu * f, huv = H.Q_uv * f, hvv = H.Q_vv * f;
+      const Eigen::VectorXd tuu = ops.taylor.Q_uu * f, tuv = ops.taylor.Q_uv * f, tvv = ops.taylor.Q_vv * f;
+      for(auto v : m.vertices())
+      {
+        // exact: the same values as the Taylor rows' (themselves exact, see above)
+        BOOST_TEST(std::abs(huu[v] - tuu[v]) <= 1e-10);
+        BOOST_TEST(std::abs(huv[v] - tuv[v]) <= 1e-10);
+        BOOST_TEST(std::abs(hvv[v] - tvv[v]) <= 1e-10);
+        std::set<Eigen::Index> ring{Eigen::Index(v)};
+        for(auto w : CGAL::vertices_around_target(m.halfedge(v), m)) ring.insert(Eigen::Index(w));
+        std::set<Eigen::Index> row, taylor_row;
+        for(SQ::Taylor_operators::Matrix::InnerIterator it(H.Q_uv, Eigen::Index(v)); it; ++it) row.insert(it.col());
+        for(SQ::Taylor_operators::Matrix::InnerIterator it(ops.taylor.Q_uv, Eigen::Index(v)); it; ++it) taylor_row.insert(it.col());
+        const bool refit = ops.fit_rings[v] != 1 && !m.is_border(v) && m.degree(v) >= 5;
+        if(refit)
+        {
+          BOOST_TEST((row == ring), "vertex " << v << ": " << row.size() << " columns, 1-ring " << ring.size());
+          BOOST_TEST(taylor_row.size() > ring.size());
+          refitted += turn == 0;
+        }
+        else
+          BOOST_TEST((row == taylor_row));
+      }
+    }
+  }
+  BOOST_TEST(refitted > 0u);
+}
+
 BOOST_AUTO_TEST_CASE(rotation_identities)
 {
   const Mesh m = torus(24, 10);
@@ -265,6 +322,12 @@ BOOST_AUTO_TEST_CASE(same_result_whatever_the_thread_count)
                           pair.second->innerIndexPtr()));
   }
   BOOST_TEST(a.fit_rings == b.fit_rings, boost::test_tools::per_element());
+  const auto& ha = a.orientation_hessian.Q_uv;
+  const auto& hb = b.orientation_hessian.Q_uv;
+  BOOST_TEST_REQUIRE(ha.nonZeros() > 0);
+  BOOST_TEST_REQUIRE(ha.nonZeros() == hb.nonZeros());
+  BOOST_TEST(std::equal(ha.valuePtr(), ha.valuePtr() + ha.nonZeros(), hb.valuePtr()));
+  BOOST_TEST(std::equal(ha.innerIndexPtr(), ha.innerIndexPtr() + ha.nonZeros(), hb.innerIndexPtr()));
 }
 
 BOOST_AUTO_TEST_CASE(fallback_coverage_no_nan)

@@ -78,6 +78,15 @@ struct Block_solve<CGAL::Eigen_solver_traits<EigenSolver>>
   }
 };
 
+/// Whether the solver reads only the lower triangle of the matrix it factors (Eigen's solvers
+/// with `UpLo == Lower` behind CGAL's traits: CHOLMOD's, SimplicialLDLT): a symmetric matrix is
+/// then formed on and below its diagonal alone.
+template <class LinearAlgebraTraits, class = void>
+struct Reads_lower_triangle : std::false_type {};
+template <class EigenSolver>
+struct Reads_lower_triangle<CGAL::Eigen_solver_traits<EigenSolver>, std::void_t<decltype(EigenSolver::UpLo)>>
+  : std::integral_constant<bool, int(EigenSolver::UpLo) == int(Eigen::Lower)> {};
+
 /// Factor once, solve many times, through any model of `SparseLinearAlgebraWithFactorTraits_d`,
 /// using only the concept's API (so a user's model works as well as CGAL's).
 template <class LinearAlgebraTraits>

@@ -11,10 +11,14 @@
 // The paper's iteration (eq. 14–15) is inverse iteration on (A, D) (ALGORITHMS.md §3.2):
 // f_{k+1} ∝ A⁻¹ D f_k (D-normalised, same sign as f_k), stopped when ‖√D (f_{k+1} − f_k)‖ < 1e−7;
 // here as block inverse iteration (a few vectors and a Rayleigh–Ritz step: the same fixed point,
-// without the stall of close values). When it has not converged after 3 iterations, Spectra's
-// shift-invert Lanczos on (A, D) takes over from the last iterate, through the same factorization,
+// without the stall of close values). When the first step has not met the rule, Spectra's
+// shift-invert Lanczos on (A, D) takes over from that iterate, through the same factorization,
 // and one more step checks the paper's rule on its result (pegasus with its automatic field and
-// features: 3 block steps, one restart of 24 solves, 1 step). A is factorized once through the SPD solver traits. Hard node constraints C f = 0 are kept by the
+// features: 1 step, 28 Lanczos solves without a restart, 1 step). A is factorized once through
+// the SPD solver traits, from its lower triangle alone when the solver reads no more (CHOLMOD,
+// Eigen's LDLᵀ: half the assembly). Its orientation rows are the 1-ring Hessian rows of
+// `Discrete_operators::orientation_hessian`, so that A couples 2-rings only, as L̂ᵀL̂ does
+// (pegasus: 3.3 M entries in the factor instead of 5.1 M). Hard node constraints C f = 0 are kept by the
 // A-orthogonal projection y ← y − A⁻¹Cᵀ (C A⁻¹ Cᵀ)⁺ C y, whose small dense Schur complement
 // drops dependent rows by its pseudo-inverse.
 //
@@ -92,15 +96,17 @@ struct Constrained_eigenproblem_options
   /// rate μ₁/μ₂ stalls when the smallest values of (A, D) are close; a block of b converges at
   /// μ₁/μ_{b+1}.
   std::size_t block_size = 4;
-  /// Block iterations after which, still not converged, the Lanczos variant takes over: Spectra's
+  /// Iterations after which, still not converged, the Lanczos variant takes over: Spectra's
   /// shift-invert Lanczos on (A, D) at 0 through the same factorization, from the last iterate,
-  /// its result then checked by one more step under the paper's rule; 0: never. The block
-  /// starts as a Krylov space, so each step adds one power of A⁻¹D to it, and where the two
-  /// smallest values are close the chosen vector settles slowly (pegasus: 0.4474 and 0.4521
-  /// ×10⁻²: 16 steps even with the previous block kept in the Rayleigh–Ritz step, as in
-  /// LOBPCG); Lanczos builds the whole Krylov space: pegasus's iteration takes 0.42 s (0.54 s
-  /// with the LOBPCG steps alone). Most meshes converge before (bunny00, rocker-arm: 2 steps).
-  std::size_t lanczos_after = 3;
+  /// its result then checked by one more step under the paper's rule; 0: never. With 1 (the
+  /// default) the first step is the paper's, one vector: the block would be a Krylov space of
+  /// the start, which Lanczos builds again. The block starts as that Krylov space, so each step
+  /// adds one power of A⁻¹D to it, and where the two smallest values are close the chosen
+  /// vector settles slowly (pegasus: 0.4474 and 0.4521 ×10⁻²: 16 steps even with the previous
+  /// block kept in the Rayleigh–Ritz step, as in LOBPCG); Lanczos builds the whole Krylov space.
+  /// Real meshes all reach Lanczos (bunny00, fandisk, pegasus: 1 step, 28 solves, 1 step:
+  /// pegasus's iteration 0.23 s; with 3 block steps first 0.32 s).
+  std::size_t lanczos_after = 1;
 };
 
 /// The result: the field and what it costs in each energy (FEM normalisation).
@@ -144,9 +150,11 @@ struct Penalty_rows
 // order of Eigen's (column j of L·R: L's columns k of R's column j, k ascending), each sum
 // as Eigen's (x + w·y, a term alone as it is): the matrix Eigen's expression gives, bit for bit,
 // in half its time (bunny00: 0.28 → 0.14 s; Eigen's products sort their columns by transposing
-// twice, and each Gram matrix took a transpose of its own).
+// twice, and each Gram matrix took a transpose of its own). With `lower_only`, the entries on
+// and below the diagonal alone (the same values; half the work for a symmetric sum).
 inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<double>& L, const Eigen::SparseMatrix<double>& R,
-                                                      const std::vector<std::pair<double, const Eigen::SparseMatrix<double, Eigen::RowMajor>*>>& grams)
+                                                      const std::vector<std::pair<double, const Eigen::SparseMatrix<double, Eigen::RowMajor>*>>& grams,
+                                                      bool lower_only = false)
 {
   typedef Eigen::SparseMatrix<double> M;
   const Eigen::Index n = L.rows(), m = R.cols();
@@ -196,6 +204,7 @@ inline Eigen::SparseMatrix<double> product_plus_grams(const Eigen::SparseMatrix<
       for(M::InnerIterator r(right, j); r; ++r)
         for(M::InnerIterator l(left, r.index()); l; ++l)
         {
+          if(lower_only && l.index() < j) continue;
           const std::size_t i = static_cast<std::size_t>(l.index());
           if(mk[i] != j)
           {
@@ -269,7 +278,12 @@ inline Penalty_rows penalty_rows(const Discrete_operators& ops, double lambda, c
   Eigen::VectorXd s = ops.D.cwiseSqrt();
   if(o.orientation_weights.size() != 0) s = s.cwiseProduct(o.orientation_weights.cwiseMax(0.).cwiseSqrt());
   const double c = std::cos(o.frame_rotation), sn = std::sin(o.frame_rotation);
-  if(rows == Orientation_rows::hessian)
+  if(rows == Orientation_rows::hessian && !ops.orientation_hessian.empty())
+  {
+    const Hessian_operators& H = ops.orientation_hessian;
+    P.orient = scale_rows(s, Taylor_operators::Matrix((c * sn) * (H.Q_vv - H.Q_uu) + (c * c - sn * sn) * H.Q_uv));
+  }
+  else if(rows == Orientation_rows::hessian)
     P.orient = scale_rows(s, Taylor_operators::Matrix((c * sn) * (T.Q_vv - T.Q_uu) + (c * c - sn * sn) * T.Q_uv));
   else if(rows == Orientation_rows::along_u)   // λ c_v², in Hessian units
     P.orient = scale_rows(std::sqrt(lambda) * s, Taylor_operators::Matrix(-sn * T.Q_u + c * T.Q_v));
@@ -402,7 +416,13 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
   std::vector<std::pair<double, const Eigen::SparseMatrix<double, Eigen::RowMajor>*>> grams;
   if(w1 > 0) grams.push_back({w1, &P.orient});
   if(w2 > 0 && o.alignment.size() > 0) grams.push_back({w2, &P.align});
-  Eigen::SparseMatrix<double> A = product_plus_grams(SD, S, grams);
+  // only the lower triangle when the solver reads no more (CHOLMOD's, by default)
+  constexpr bool lower = Reads_lower_triangle<typename Get_sparse_linear_solver<NamedParameters>::type>::value;
+  Eigen::SparseMatrix<double> A = product_plus_grams(SD, S, grams, lower);
+  auto times_A = [&](const auto& X) -> Eigen::MatrixXd {
+    if constexpr(lower) return A.selfadjointView<Eigen::Lower>() * X;
+    else return A * X;
+  };
   // guards exact singularity (λ an eigenvalue and no penalty), far below the iteration's scale
   const double eps = 1e-10 * A.diagonal().sum() / D.sum();
   {
@@ -466,15 +486,23 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
   f /= norm;
   const Eigen::VectorXd f0 = f;
   const Eigen::Index b = static_cast<Eigen::Index>((std::max)(std::size_t(1), o.block_size));
-  // the block starts as the Krylov space of f: deterministic, and holds f's own direction
-  Eigen::MatrixXd X(n, b);
-  X.col(0) = f;
-  for(Eigen::Index c = 1; c < b; ++c)
-  {
-    Eigen::VectorXd y = solver.solve(D.cwiseProduct(X.col(c - 1)));
-    project(y);
-    X.col(c) = y / std::sqrt(y.cwiseProduct(D).dot(y));
-  }
+  // the block as the Krylov space of f: deterministic, and holds f's own direction
+  Eigen::MatrixXd X;
+  auto krylov_block = [&]() {
+    X.resize(n, b);
+    X.col(0) = f;
+    for(Eigen::Index c = 1; c < b; ++c)
+    {
+      Eigen::VectorXd y = solver.solve(D.cwiseProduct(X.col(c - 1)));
+      project(y);
+      X.col(c) = y / std::sqrt(y.cwiseProduct(D).dot(y));
+    }
+  };
+  // when Lanczos takes over after the first step, that step is the paper's (one vector): the
+  // block's Krylov space is the one Lanczos builds again (pegasus: 7 solves saved)
+  const std::size_t lanczos_after = o.lanczos_after;
+  if(lanczos_after == 1 && o.max_iterations > 1) X = f;
+  else krylov_block();
   // among Ritz vectors V (D-orthonormal, values mu ascending) whose value ties the smallest,
   // the one nearest the start (a degenerate minimum keeps the warm start's choice)
   auto nearest_start = [&](const Eigen::VectorXd& mu, const Eigen::MatrixXd& V) {
@@ -493,50 +521,64 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
       throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
     return Eigen::VectorXd(y / (along > 0 ? norm_y : -norm_y));
   };
-  // the Lanczos variant: the b smallest values of (A, D) by Spectra's shift-invert Lanczos at 0
+  // the Lanczos variant: the smallest values of (A, D) by Spectra's shift-invert Lanczos at 0
   // through the same factorization, from the last iterate; false if it does not converge
+  typedef Constrained_inverse<decltype(solver), decltype(project)> Op;
+  Op op(solver, project, n);
+  Diagonal_product Bop(D);
   auto lanczos = [&]() {
-    // two values (the pair the block could not tell apart) in a space of 24 vectors: pegasus
-    // converges in 25 solves, one restart, against 39 and three with b values in 16 (also
-    // the block's values in 24: 44 and two)
-    const Eigen::Index nev = (std::min)((std::min)(b, Eigen::Index(2)), n - 1), ncv = (std::min)(n, nev + 22);
-    if(nev < 1 || ncv <= nev) return false;
-    typedef Constrained_inverse<decltype(solver), decltype(project)> Op;
-    Op op(solver, project, n);
-    Diagonal_product Bop(D);
-    try
+    // two values (the pair the block could not tell apart) in a space of 28 vectors: bunny00,
+    // fandisk and pegasus converge without a restart (29 solves; pegasus in 24 vectors: 46
+    // solves, one restart; with the block's four values in 16: 39 solves and three). When all
+    // the values found tie the smallest, the minimum's eigenspace may be larger than what it
+    // resolved (its restarts bring in other copies, and the copy nearest the start would be
+    // lost): twice as many values, up to 8, then the block iteration decides (the flat torus:
+    // four degenerate waves at λ = 50)
+    for(Eigen::Index nev = (std::min)(b, Eigen::Index(2)); nev <= 8; nev *= 2)
     {
-      Spectra::SymGEigsShiftSolver<Op, Diagonal_product, Spectra::GEigsMode::ShiftInvert> geigs(op, Bop, nev, ncv, 0.);
-      geigs.init(f.data());
-      geigs.compute(Spectra::SortRule::LargestMagn, static_cast<Eigen::Index>(o.max_iterations), 1e-10);
-      if(geigs.info() != Spectra::CompInfo::Successful) return false;
-      const Eigen::VectorXd values = geigs.eigenvalues();
-      const Eigen::MatrixXd vectors = geigs.eigenvectors();
-      if(!values.allFinite() || !vectors.allFinite()) return false;
-      std::vector<Eigen::Index> order(static_cast<std::size_t>(values.size()));
-      std::iota(order.begin(), order.end(), Eigen::Index(0));
-      std::stable_sort(order.begin(), order.end(), [&](Eigen::Index x, Eigen::Index y) { return values[x] < values[y]; });
-      Eigen::VectorXd mu(values.size());
-      Eigen::MatrixXd V(n, values.size());
-      for(std::size_t c = 0; c < order.size(); ++c)
+      const Eigen::Index ncv = (std::min)(n, nev + 26);
+      if(nev < 1 || nev >= n || ncv <= nev) return false;
+      try
       {
-        mu[Eigen::Index(c)] = values[order[c]];
-        V.col(Eigen::Index(c)) = vectors.col(order[c]);
+        Spectra::SymGEigsShiftSolver<Op, Diagonal_product, Spectra::GEigsMode::ShiftInvert> geigs(op, Bop, nev, ncv, 0.);
+        geigs.init(f.data());
+        // the paper's tolerance: Spectra's test on the Ritz residual relative to the value is
+        // the move of one more inverse-iteration step, the check below (1e-10: pegasus 54
+        // solves, not 29)
+        geigs.compute(Spectra::SortRule::LargestMagn, static_cast<Eigen::Index>(o.max_iterations), o.tolerance);
+        if(geigs.info() != Spectra::CompInfo::Successful) return false;
+        R.iterations += static_cast<std::size_t>(geigs.num_iterations());
+        const Eigen::VectorXd values = geigs.eigenvalues();
+        const Eigen::MatrixXd vectors = geigs.eigenvectors();
+        if(!values.allFinite() || !vectors.allFinite()) return false;
+        std::vector<Eigen::Index> order(static_cast<std::size_t>(values.size()));
+        std::iota(order.begin(), order.end(), Eigen::Index(0));
+        std::stable_sort(order.begin(), order.end(), [&](Eigen::Index x, Eigen::Index y) { return values[x] < values[y]; });
+        const Eigen::Index k = values.size();
+        Eigen::VectorXd mu(k);
+        Eigen::MatrixXd V(n, k);
+        for(Eigen::Index c = 0; c < k; ++c)
+        {
+          mu[c] = values[order[static_cast<std::size_t>(c)]];
+          V.col(c) = vectors.col(order[static_cast<std::size_t>(c)]);
+        }
+        if(k > 1 && mu[k - 1] - mu[0] <= 1e-7 * (std::max)(std::abs(mu[k - 1]), eps)) continue;
+        f = normalized_like_f(nearest_start(mu, V));
+        return true;
       }
-      f = normalized_like_f(nearest_start(mu, V));
-      R.iterations += static_cast<std::size_t>(geigs.num_iterations());
-      return true;
+      catch(const std::exception&)
+      {
+        return false;
+      }
     }
-    catch(const std::exception&)
-    {
-      return false;
-    }
+    return false;
   };
   for(R.iterations = 1; R.iterations <= o.max_iterations; ++R.iterations)
   {
     // the block's solves at once (through CGAL's Eigen traits: 1.7 times as fast as one by one)
+    const Eigen::Index w = X.cols();
     Eigen::MatrixXd Y = solver.solve_block(D.asDiagonal() * X);
-    for(Eigen::Index c = 0; c < b; ++c)
+    for(Eigen::Index c = 0; c < w; ++c)
     {
       Eigen::VectorXd y = Y.col(c);
       project(y);
@@ -544,13 +586,13 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
     }
     if(!Y.allFinite()) throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
     Eigen::VectorXd y;
-    if(b == 1)
+    if(w == 1)
       y = Y.col(0);
     else
     {
       // Rayleigh–Ritz on span(Y)
       const Eigen::MatrixXd DY = D.asDiagonal() * Y;
-      const Eigen::MatrixXd G = Y.transpose() * DY, H = Y.transpose() * (A * Y);
+      const Eigen::MatrixXd G = Y.transpose() * DY, H = Y.transpose() * times_A(Y);
       Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(0.5 * (H + H.transpose()), 0.5 * (G + G.transpose()));
       if(es.info() != Eigen::Success)
         throw Quadrangulation_failure("solve_constrained_eigenproblem: the block lost its rank");
@@ -562,23 +604,27 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
     y = normalized_like_f(y);
     const double change = (y - f).cwiseProduct(sqrtD).norm();
     f = y;
-    if(b == 1) X.col(0) = f;
+    if(w == 1) X.col(0) = f;
     if(change < o.tolerance) { R.converged = true; break; }
     // converging slowly: the Lanczos variant (on failure the block iteration goes on)
-    if(o.lanczos_after > 0 && R.iterations == o.lanczos_after && R.iterations < o.max_iterations && lanczos())
+    if(lanczos_after > 0 && R.iterations == lanczos_after && R.iterations < o.max_iterations)
     {
-      // the paper's rule on its result: one more inverse-iteration step (if the step moves it,
-      // the block iteration goes on from there)
-      ++R.iterations;
-      Eigen::VectorXd z = solver.solve(D.cwiseProduct(f));
-      project(z);
-      if(!z.allFinite()) throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
-      z = normalized_like_f(z);
-      const double step = (z - f).cwiseProduct(sqrtD).norm();
-      f = z;
-      if(b == 1) X.col(0) = f;
-      R.lanczos = true;
-      if(step < o.tolerance) { R.converged = true; break; }
+      if(lanczos())
+      {
+        // the paper's rule on its result: one more inverse-iteration step (if the step moves
+        // it, the block iteration goes on from there)
+        ++R.iterations;
+        Eigen::VectorXd z = solver.solve(D.cwiseProduct(f));
+        project(z);
+        if(!z.allFinite()) throw Quadrangulation_failure("solve_constrained_eigenproblem: the iteration broke down");
+        z = normalized_like_f(z);
+        const double step = (z - f).cwiseProduct(sqrtD).norm();
+        f = z;
+        R.lanczos = true;
+        if(step < o.tolerance) { R.converged = true; break; }
+      }
+      if(X.cols() < b) krylov_block();   // the block iteration goes on with the whole block
+      else if(X.cols() == 1) X.col(0) = f;
     }
   }
   if(!R.converged) R.iterations = o.max_iterations;
@@ -588,7 +634,7 @@ Constrained_eigenfunction solve_constrained_once(const Discrete_operators& ops, 
   R.residual_energy = spectral_residual(ops, lambda, f);
   R.orientation_energy = (P.orient * f).squaredNorm();
   R.alignment_energy = o.alignment.size() > 0 ? (P.align * f).squaredNorm() : 0.;
-  R.mu = f.dot(A * f) - eps;
+  R.mu = f.dot(times_A(f).col(0)) - eps;
   R.f = std::move(f);
   return R;
 }

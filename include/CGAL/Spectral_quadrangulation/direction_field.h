@@ -70,6 +70,7 @@ inline void orient_frames(Discrete_operators& ops, const Eigen::VectorXd& angle)
     throw Invalid_input("orient_frames: " + std::to_string(angle.size()) + " angles for " +
                         std::to_string(ops.frame_angle.size()) + " vertices");
   ops.taylor = rotate_frames(ops.taylor, angle - ops.frame_angle);
+  ops.orientation_hessian = rotate_frames(ops.orientation_hessian, angle - ops.frame_angle);
   ops.frame_angle = angle;
 }
 

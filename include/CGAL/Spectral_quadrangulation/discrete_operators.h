@@ -49,20 +49,51 @@ struct Taylor_operators
   Matrix Q_0, Q_u, Q_v, Q_uu, Q_uv, Q_vv;
 };
 
+/// The Hessian rows of the orientation term (H08 eq. 10): those of the Taylor operators, except
+/// where the fit took more than the 1-ring of an interior vertex of valence ≥ 5 (too few points
+/// for six unknowns): there the quadratic is fitted on the 1-ring with its value pinned (five
+/// unknowns, exact on quadratics). The Gram matrix of the orientation rows then couples 2-rings
+/// only, as L̂ᵀL̂ does, and the factor of the constrained problem's matrix is a third smaller
+/// (pegasus: 30 % of its vertices have two-ring fits).
+struct Hessian_operators
+{
+  Taylor_operators::Matrix Q_uu, Q_uv, Q_vv;
+  bool empty() const { return Q_uu.rows() == 0; }
+};
+
+namespace internal {
+// The Hessian part of a frame rotation by psi[i] (the exact identities, no refit).
+template <class Operators>
+void rotate_hessian_rows(const Operators& T, const Eigen::VectorXd& psi, Operators& R)
+{
+  const Eigen::ArrayXd c = psi.array().cos(), s = psi.array().sin();
+  const Eigen::VectorXd cc = (c * c).matrix(), ss = (s * s).matrix(), cs = (c * s).matrix(),
+                        c2 = (c * c - s * s).matrix();
+  R.Q_uu = cc.asDiagonal() * T.Q_uu + (2. * cs).asDiagonal() * T.Q_uv + ss.asDiagonal() * T.Q_vv;
+  R.Q_vv = ss.asDiagonal() * T.Q_uu - (2. * cs).asDiagonal() * T.Q_uv + cc.asDiagonal() * T.Q_vv;
+  R.Q_uv = cs.asDiagonal() * (T.Q_vv - T.Q_uu) + c2.asDiagonal() * T.Q_uv;
+}
+} // namespace internal
+
 /// Re-expresses every row in a frame rotated by `psi[i]` (the new u axis makes the angle
 /// psi[i] with the old one, counter-clockwise) by the exact rotation identities: no refit.
 inline Taylor_operators rotate_frames(const Taylor_operators& T, const Eigen::VectorXd& psi)
 {
   const Eigen::ArrayXd c = psi.array().cos(), s = psi.array().sin();
-  const Eigen::VectorXd cc = (c * c).matrix(), ss = (s * s).matrix(), cs = (c * s).matrix(),
-                        c2 = (c * c - s * s).matrix();
   Taylor_operators R;
   R.Q_0 = T.Q_0;
   R.Q_u = c.matrix().asDiagonal() * T.Q_u + s.matrix().asDiagonal() * T.Q_v;
   R.Q_v = (-s).matrix().asDiagonal() * T.Q_u + c.matrix().asDiagonal() * T.Q_v;
-  R.Q_uu = cc.asDiagonal() * T.Q_uu + (2. * cs).asDiagonal() * T.Q_uv + ss.asDiagonal() * T.Q_vv;
-  R.Q_vv = ss.asDiagonal() * T.Q_uu - (2. * cs).asDiagonal() * T.Q_uv + cc.asDiagonal() * T.Q_vv;
-  R.Q_uv = cs.asDiagonal() * (T.Q_vv - T.Q_uu) + c2.asDiagonal() * T.Q_uv;
+  internal::rotate_hessian_rows(T, psi, R);
+  return R;
+}
+
+/// The same rotation of the orientation term's Hessian rows.
+inline Hessian_operators rotate_frames(const Hessian_operators& H, const Eigen::VectorXd& psi)
+{
+  if(H.empty()) return H;
+  Hessian_operators R;
+  internal::rotate_hessian_rows(H, psi, R);
   return R;
 }
 
@@ -84,6 +115,8 @@ struct Discrete_operators
   Eigen::VectorXd frame_angle;
   std::vector<std::size_t> reference_neighbor;
   Taylor_operators taylor;         ///< Q_* in the frames given by `frame_angle`
+  /// The orientation term's Hessian rows, in the same frames (empty: those of `taylor`).
+  Hessian_operators orientation_hessian;
   /// Rings of the fitting stencil per vertex (1 to 3); 0 marks a Tikhonov-regularised fit.
   std::vector<unsigned char> fit_rings;
   std::size_t number_of_widened_fits = 0;       ///< vertices fitted on more than their 1-ring
@@ -178,40 +211,41 @@ inline void place_stencil(const Vertex_umbrellas& U, std::size_t i, int rings, S
   for(std::size_t a = 0; a < S.size(); ++a) mark[S.vertex[a]] = -1;
 }
 
-/// Inverse of a symmetric positive definite 6 × 6 matrix by Cholesky; returns the reciprocal
+/// Inverse of a symmetric positive definite S × S matrix (S = 6 or 5) by Cholesky; returns the reciprocal
 /// 1-norm condition number (exact, from the explicit inverse), or 0 if N is not positive definite.
-inline double invert_spd_6(const Eigen::Matrix<double, 6, 6>& N, Eigen::Matrix<double, 6, 6>& N_inv)
+template <int S>
+inline double invert_spd(const Eigen::Matrix<double, S, S>& N, Eigen::Matrix<double, S, S>& N_inv)
 {
-  double L[6][6] = {};
-  for(int j = 0; j < 6; ++j)
+  double L[S][S] = {};
+  for(int j = 0; j < S; ++j)
   {
     double d = N(j, j);
     for(int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
     if(!(d > 0)) return 0.;
     L[j][j] = std::sqrt(d);
-    for(int i = j + 1; i < 6; ++i)
+    for(int i = j + 1; i < S; ++i)
     {
       double x = N(i, j);
       for(int k = 0; k < j; ++k) x -= L[i][k] * L[j][k];
       L[i][j] = x / L[j][j];
     }
   }
-  double Li[6][6] = {};                      // L⁻¹, lower triangular
-  for(int j = 0; j < 6; ++j)
+  double Li[S][S] = {};                      // L⁻¹, lower triangular
+  for(int j = 0; j < S; ++j)
   {
     Li[j][j] = 1. / L[j][j];
-    for(int i = j + 1; i < 6; ++i)
+    for(int i = j + 1; i < S; ++i)
     {
       double x = 0.;
       for(int k = j; k < i; ++k) x -= L[i][k] * Li[k][j];
       Li[i][j] = x / L[i][i];
     }
   }
-  for(int i = 0; i < 6; ++i)                 // N⁻¹ = L⁻ᵀ L⁻¹
+  for(int i = 0; i < S; ++i)                 // N⁻¹ = L⁻ᵀ L⁻¹
     for(int j = 0; j <= i; ++j)
     {
       double x = 0.;
-      for(int k = i; k < 6; ++k) x += Li[k][i] * Li[k][j];
+      for(int k = i; k < S; ++k) x += Li[k][i] * Li[k][j];
       N_inv(i, j) = N_inv(j, i) = x;
     }
   const double norm = N.cwiseAbs().colwise().sum().maxCoeff();
@@ -276,7 +310,7 @@ inline void fit_vertex(const Vertex_umbrellas& U, const Eigen::VectorXd& area, c
     if(regularize)
       N.diagonal().tail<3>().array() += 1e-6 * N.trace();
     Matrix6 N_inv;
-    const double rcond = invert_spd_6(N, N_inv);
+    const double rcond = invert_spd<6>(N, N_inv);
     if(!regularize && !(rcond >= fit_rcond_threshold))
       continue;
     const double unscale[6] = {1., 1. / h, 1. / h, 1. / (h * h), 1. / (h * h), 1. / (h * h)};
@@ -294,6 +328,118 @@ inline void fit_vertex(const Vertex_umbrellas& U, const Eigen::VectorXd& area, c
     out.rings.push_back(regularize ? 0 : static_cast<unsigned char>(rings));
     return;
   }
+}
+
+/// The Hessian rows of the quadratic of the interior vertex i fitted on its 1-ring with the value
+/// pinned, f_j − f_i ≈ c_u u + c_v v + ½(c_uu u² + 2 c_uv uv + c_vv v²), appended to `out` (3
+/// values per stencil vertex); false, and nothing appended, when the fit is ill-posed.
+inline bool fit_vertex_pinned(const Vertex_umbrellas& U, const Eigen::VectorXd& area, const Eigen::VectorXd& frame_angle,
+                              std::size_t i, Fit_scratch& scratch, Fit_block& out)
+{
+  typedef Eigen::Matrix<double, 5, 1> Vector5;
+  typedef Eigen::Matrix<double, 5, 5> Matrix5;
+  Stencil& S = scratch.S;
+  place_stencil(U, i, 1, S, scratch.mark);
+  const std::size_t m = S.size();
+  if(m < 6) return false;
+  double h = 0.;
+  for(std::size_t s = U.begin(i); s < U.end(i); ++s) h += U.length[s];
+  h /= static_cast<double>(U.valence(i));
+  const double c = std::cos(frame_angle[i]), sn = std::sin(frame_angle[i]);
+  std::vector<Vector5> B(m);
+  Matrix5 N = Matrix5::Zero();
+  for(std::size_t a = 1; a < m; ++a)   // the same weights and scaling as fit_vertex()
+  {
+    const double u = ( c * S.u[a] + sn * S.v[a]) / h;
+    const double v = (-sn * S.u[a] + c * S.v[a]) / h;
+    const double w = area[S.vertex[a]] / area[i];
+    B[a] << u, v, 0.5 * u * u, u * v, 0.5 * v * v;
+    N.noalias() += (w * B[a]) * B[a].transpose();
+    B[a] *= w;
+  }
+  Matrix5 N_inv;
+  if(!(invert_spd<5>(N, N_inv) >= fit_rcond_threshold)) return false;
+  std::vector<std::size_t>& order = scratch.order;
+  order.resize(m);
+  for(std::size_t a = 0; a < m; ++a) order[a] = a;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return S.vertex[x] < S.vertex[y]; });
+  const double unscale = 1. / (h * h);
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();   // minus the sum of the others: f_i's part
+  for(std::size_t a = 1; a < m; ++a) centre -= (N_inv * B[a]).tail<3>();
+  for(std::size_t a : order)
+  {
+    const Eigen::Vector3d g = a == 0 ? centre : Eigen::Vector3d((N_inv * B[a]).tail<3>());
+    out.column.push_back(static_cast<int>(S.vertex[a]));
+    for(int k = 0; k < 3; ++k) out.value.push_back(g[k] * unscale);
+  }
+  out.row_size.push_back(m);
+  return true;
+}
+
+/// The orientation term's Hessian rows (see `Hessian_operators`) from the Taylor operators T
+/// fitted in the same frames; empty when every fit already took the 1-ring only.
+inline Hessian_operators fit_orientation_hessian(const Vertex_umbrellas& U, const Eigen::VectorXd& area,
+                                                 const Eigen::VectorXd& frame_angle,
+                                                 const std::vector<unsigned char>& fit_rings,
+                                                 const Taylor_operators& T)
+{
+  typedef Taylor_operators::Matrix Matrix;
+  const std::size_t n = U.size();
+  std::vector<std::size_t> refit;
+  for(std::size_t i = 0; i < n; ++i)
+    if(fit_rings[i] != 1 && !U.is_border(i) && U.valence(i) >= 5) refit.push_back(i);
+  Hessian_operators H;
+  if(refit.empty()) return H;
+  // the pinned fits, in parallel, each into its own slot (the same result for any thread count)
+  std::vector<Fit_block> fits(refit.size());
+  std::vector<char> fitted(refit.size(), 0);
+#ifdef CGAL_LINKED_WITH_TBB
+  tbb::enumerable_thread_specific<Fit_scratch> scratch([n] { return Fit_scratch(n); });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, refit.size(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for(std::size_t k = r.begin(); k != r.end(); ++k)
+      fitted[k] = fit_vertex_pinned(U, area, frame_angle, refit[k], scratch.local(), fits[k]);
+  });
+#else
+  Fit_scratch scratch(n);
+  for(std::size_t k = 0; k < refit.size(); ++k) fitted[k] = fit_vertex_pinned(U, area, frame_angle, refit[k], scratch, fits[k]);
+#endif
+  // the compressed rows written directly: the refitted ones, else those of T (same pattern in
+  // its three Hessian operators)
+  const Matrix* Q[3] = {&T.Q_uu, &T.Q_uv, &T.Q_vv};
+  Matrix* R[3] = {&H.Q_uu, &H.Q_uv, &H.Q_vv};
+  std::vector<const Fit_block*> row_fit(n, nullptr);
+  for(std::size_t k = 0; k < refit.size(); ++k)
+    if(fitted[k]) row_fit[refit[k]] = &fits[k];
+  std::size_t nnz = 0;
+  for(std::size_t i = 0; i < n; ++i)
+    nnz += row_fit[i] ? row_fit[i]->column.size()
+                      : static_cast<std::size_t>(T.Q_uu.outerIndexPtr()[i + 1] - T.Q_uu.outerIndexPtr()[i]);
+  for(Matrix* r : R)
+  {
+    r->resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    r->resizeNonZeros(static_cast<Eigen::Index>(nnz));
+    r->outerIndexPtr()[0] = 0;
+  }
+  std::size_t entry = 0;
+  for(std::size_t i = 0; i < n; ++i)
+  {
+    if(const Fit_block* f = row_fit[i])
+      for(std::size_t e = 0; e < f->column.size(); ++e, ++entry)
+        for(int q = 0; q < 3; ++q)
+        {
+          R[q]->innerIndexPtr()[entry] = f->column[e];
+          R[q]->valuePtr()[entry] = f->value[3 * e + q];
+        }
+    else
+      for(int p = T.Q_uu.outerIndexPtr()[i]; p < T.Q_uu.outerIndexPtr()[i + 1]; ++p, ++entry)
+        for(int q = 0; q < 3; ++q)
+        {
+          R[q]->innerIndexPtr()[entry] = Q[q]->innerIndexPtr()[p];
+          R[q]->valuePtr()[entry] = Q[q]->valuePtr()[p];
+        }
+    for(Matrix* r : R) r->outerIndexPtr()[i + 1] = static_cast<int>(entry);
+  }
+  return H;
 }
 
 /// Taylor operators fitted in the frame whose u axis makes the angle `frame_angle[i]` with the
@@ -500,6 +646,7 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm, const Vert
     }
   }
   ops.taylor = fit_taylor_operators(U, ops.area, ops.frame_angle, ops.fit_rings);
+  ops.orientation_hessian = fit_orientation_hessian(U, ops.area, ops.frame_angle, ops.fit_rings, ops.taylor);
   for(unsigned char r : ops.fit_rings)
   {
     if(r != 1) ++ops.number_of_widened_fits;
