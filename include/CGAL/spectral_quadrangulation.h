@@ -1022,7 +1022,9 @@ Quadrangulation_report quadrangulate_component(const Canonical_input& in, const 
       R.direction_sizing_range = S.largest / S.smallest;
     }
   }
-  const auto sizing = parameters::combine(snp, parameters::sizing_map(CGAL::make_property_map(h)));
+  // the orientation term's 1-ring Hessian rows only when the paper's orientation term is solved
+  const auto sizing = parameters::combine(snp, parameters::sizing_map(CGAL::make_property_map(h)),
+                                          parameters::fit_orientation_hessian(w1 > 0 && !stripes));
   Discrete_operators ops = in.has_direction
                              ? Spectral_quadrangulation::compute_discrete_operators(tm, parameters::combine(sizing, parameters::direction_map(in.direction)))
                              : Spectral_quadrangulation::compute_discrete_operators(tm, sizing);

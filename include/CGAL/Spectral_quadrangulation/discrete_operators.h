@@ -646,7 +646,8 @@ Discrete_operators compute_discrete_operators(const TriangleMesh& tm, const Vert
     }
   }
   ops.taylor = fit_taylor_operators(U, ops.area, ops.frame_angle, ops.fit_rings);
-  ops.orientation_hessian = fit_orientation_hessian(U, ops.area, ops.frame_angle, ops.fit_rings, ops.taylor);
+  if(parameters::choose_parameter(get_parameter(np, internal_np::fit_orientation_hessian), true))
+    ops.orientation_hessian = fit_orientation_hessian(U, ops.area, ops.frame_angle, ops.fit_rings, ops.taylor);
   for(unsigned char r : ops.fit_rings)
   {
     if(r != 1) ++ops.number_of_widened_fits;
@@ -696,6 +697,10 @@ Vertex_umbrellas point_umbrellas(const TriangleMesh& tm, const NamedParameters& 
 ///     (1/h)²; default 1.\cgalParamNEnd
 ///   \cgalParamNBegin{edge_length_map} edge → FT > 0: an intrinsic metric used instead of the
 ///     point distances (for K, D and the frames; the points still project `direction_map`).\cgalParamNEnd
+///   \cgalParamNBegin{fit_orientation_hessian} bool: also fit `Discrete_operators::orientation_hessian`
+///     (the constrained eigenproblem's orientation rows; without them it uses the Taylor rows and
+///     its matrix fills more); default `true`. `spectral_quadrangulate()` passes `false` when it
+///     solves no orientation term (bunny00: 0.03 s and 14 MB).\cgalParamNEnd
 /// \cgalNamedParamsEnd
 /// \throws Invalid_input for an empty, non-triangle or non-manifold mesh, an isolated vertex,
 ///   a non-finite coordinate, a face of zero area or a non-positive size; the mesh is untouched.

@@ -20,3 +20,4 @@ CGAL_SQ_NP(number_of_candidate_eigenfunctions_t,    number_of_candidate_eigenfun
 CGAL_SQ_NP(feature_angle_t,                         feature_angle,                         feature_angle)
 CGAL_SQ_NP(node_vertices_t,                         node_vertices,                         node_vertices)
 CGAL_SQ_NP(layout_polylines_t,                      layout_polylines,                      layout_polylines)
+CGAL_SQ_NP(fit_orientation_hessian_t,                 fit_orientation_hessian,               fit_orientation_hessian)
