@@ -258,8 +258,8 @@ struct Fit_block
 {
   std::vector<std::size_t> row_size;   // stencil size per vertex
   std::vector<int> column;             // stencil vertices, sorted per row
-  std::vector<double> value;           // 6 coefficients (Q_0 .. Q_vv) per stencil vertex
-  std::vector<unsigned char> rings;
+  std::vector<double> value;           // 6 coefficients (Q_0 .. Q_vv) per stencil vertex; 3 (Q_uu, Q_uv, Q_vv) in a pinned fit
+  std::vector<unsigned char> rings;    // rings per vertex (the full fit only)
 };
 
 /// Per-thread scratch of the fit.
